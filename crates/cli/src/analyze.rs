@@ -1,0 +1,10 @@
+//! `granclust analyze` (work in progress: not yet implemented).
+
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("granclust analyze is not implemented yet")
+}

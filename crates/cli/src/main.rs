@@ -1,0 +1,88 @@
+//! `granclust`: will the granular gas in the VIP-Gran cell cluster?
+//!
+//! A thin binary (in the manner of ripgrep): parse with clap, dispatch to one
+//! module per subcommand, print errors with their chain. Bad input exits with 2,
+//! a failed computation with 1.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod analyze;
+mod bench;
+mod error;
+mod predict;
+mod report;
+mod simulate;
+mod study;
+mod sweep;
+mod validate;
+
+pub use error::BadInput;
+
+/// granclust — DEM, clustering criteria, sweeps and machine learning for vibrated
+/// granular gases in the VIP-Gran cell (two pistons, amplitude A, phase shift θ).
+#[derive(Parser, Debug)]
+#[command(name = "granclust", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run one DEM simulation of the cell and print its clustering criteria.
+    Simulate(simulate::Args),
+    /// Run the physics validation suite (Hertz rebound, energy, friction, neighbours...).
+    Validate(validate::Args),
+    /// Measure engine throughput (particle-steps per second).
+    Bench(bench::Args),
+    /// Compute the clustering criteria of a LAMMPS/LIGGGHTS text dump.
+    Analyze(analyze::Args),
+    /// Train and compare the ten models on a dataset CSV.
+    Study(study::Args),
+    /// Predict δmin, φcaged and the state for (N, A, θ) from a saved model bundle.
+    Predict(predict::Args),
+    /// Plan, run, inspect and collect parameter sweeps (local, sharded or Slurm).
+    Sweep(sweep::Args),
+    /// Draw the figures and the report of a study or a run.
+    Report(report::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            let _ = err.print();
+            return if err.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    match run(cli) {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            if err.downcast_ref::<BadInput>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Simulate(args) => simulate::run(args),
+        Command::Validate(args) => validate::run(args),
+        Command::Bench(args) => bench::run(args),
+        Command::Analyze(args) => analyze::run(args),
+        Command::Study(args) => study::run(args),
+        Command::Predict(args) => predict::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Report(args) => report::run(args),
+    }
+}

@@ -1,0 +1,12 @@
+//! Parameter grids, one idempotent run per point, sweeps (local, sharded, Slurm)
+//! and the dataset CSV.
+//!
+//! `run` drives one simulation of the engine (`granclust-dem`) and feeds every
+//! analysed frame to the criteria (`granclust-analysis`); `record` is what a run
+//! writes. The sweep modules plan, run, inspect and collect many such runs.
+
+pub mod record;
+pub mod run;
+
+pub use record::{DEFAULT_SEED, RunConfig};
+pub use run::{RunError, RunProgress, RunRecord, run_point};

@@ -1,0 +1,116 @@
+//! One run's configuration and its full record: what `simulate --out` writes
+//! and what a sweep stores per point (one JSON file per finished point).
+
+use serde::{Deserialize, Serialize};
+
+/// Everything that defines one run. Units are in the field names
+/// (`_mm`, `_hz`, `_pi` = in units of π, `_s` = seconds).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// Number of beads N. Default: 5643.
+    pub n_particles: usize,
+    /// Piston amplitude A (mm). Default: 5.0.
+    pub amplitude_mm: f64,
+    /// Phase shift θ between the pistons, in units of π (θ = P·π). Default: 1.0.
+    pub phase_shift_pi: f64,
+    /// Excitation frequency F (Hz). Default: 15.
+    pub frequency_hz: f64,
+    /// Total excitation periods, transient included. Default: 120.
+    pub periods: u32,
+    /// Transient periods discarded before the analysis. Default: 60.
+    pub transient: u32,
+    /// Analysed frames per period (phases ψ = 2π j / frames). Default: 60.
+    pub frames_per_period: u32,
+    /// Time step (s); `None` = auto from the Hertz collision time.
+    pub dt_s: Option<f64>,
+    /// Seed of the insertion and the initial velocities.
+    pub seed: u64,
+    /// Voronoi caging on every m-th analysed period (all phases kept). Default: 1.
+    pub caging_every: u32,
+    /// Optional gravity vector (m/s²). Default: none (microgravity).
+    #[serde(default)]
+    pub gravity: [f64; 3],
+}
+
+/// The default seed of a run: fixed, printed by `simulate`.
+pub const DEFAULT_SEED: u64 = 20_261_214;
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            n_particles: 5643,
+            amplitude_mm: 5.0,
+            phase_shift_pi: 1.0,
+            frequency_hz: 15.0,
+            periods: 120,
+            transient: 60,
+            frames_per_period: 60,
+            dt_s: None,
+            seed: DEFAULT_SEED,
+            caging_every: 1,
+            gravity: [0.0; 3],
+        }
+    }
+}
+
+/// Per analysed frame: the engine's health figures.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrameStats {
+    /// Time since the start of the excitation (s).
+    pub time: f64,
+    /// Total kinetic energy, translation + rotation (J).
+    pub kinetic_energy: f64,
+    /// Largest overlap of any contact (m).
+    pub max_overlap: f64,
+}
+
+/// The full record of one run: config, provenance, cost and criteria.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub config: RunConfig,
+    /// The seed actually used (same as `config.seed`; kept at top level for readers).
+    pub seed: u64,
+    /// granclust version that produced the run (`CARGO_PKG_VERSION+git hash`).
+    pub version: String,
+    /// Time step used (s).
+    pub dt: f64,
+    /// Hertz collision time the auto δt was derived from (s).
+    pub collision_time: f64,
+    /// Integration steps done.
+    pub steps: u64,
+    /// Wall-clock time of the whole run (s).
+    pub wall_seconds: f64,
+    /// Of which spent in the criteria (s).
+    pub criteria_seconds: f64,
+    /// N × steps / wall_seconds.
+    pub particle_steps_per_second: f64,
+    /// Worker threads used by the engine.
+    pub threads: usize,
+    /// Fill fraction Φ = Nπd³/(6 Lx Ly Lz).
+    pub fill_fraction: f64,
+    /// δmin over phases, instantaneous piston gap (SPEC §2).
+    pub delta_min: f64,
+    /// Phase ψ (rad) of δmin.
+    pub delta_min_phase: f64,
+    /// δmin with the fixed window [−Lx/2, Lx/2].
+    pub delta_min_fixed: f64,
+    /// φcaged = max over phases of the caged fraction.
+    pub phi_caged: f64,
+    /// Phase ψ (rad) of φcaged.
+    pub phi_caged_phase: f64,
+    /// "gas" or "cluster" under the KS criterion.
+    pub state_ks: String,
+    /// "gas" or "cluster" under the caging criterion.
+    pub state_caging: String,
+    /// δ(ψ) per phase.
+    pub delta: Vec<f64>,
+    /// δ(ψ) per phase, fixed window.
+    pub delta_fixed: Vec<f64>,
+    /// Caged fraction per phase.
+    pub caged_fraction: Vec<f64>,
+    /// Phase-averaged packing-fraction profile, phases × slices.
+    pub profile: Vec<Vec<f64>>,
+    /// Per analysed frame: kinetic energy and largest overlap.
+    pub frames: Vec<FrameStats>,
+}
