@@ -5,8 +5,10 @@
 //! analysed frame to the criteria (`granclust-analysis`); `record` is what a run
 //! writes. The sweep modules plan, run, inspect and collect many such runs.
 
+pub mod grid;
 pub mod record;
 pub mod run;
 
+pub use record::RunRecord;
 pub use record::{DEFAULT_SEED, RunConfig};
-pub use run::{RunError, RunProgress, RunRecord, run_point};
+pub use run::{RunError, RunOptions, RunProgress, run_point, run_point_with, version};
