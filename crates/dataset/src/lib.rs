@@ -5,9 +5,14 @@
 //! analysed frame to the criteria (`granclust-analysis`); `record` is what a run
 //! writes. The sweep modules plan, run, inspect and collect many such runs.
 
+pub mod collect;
 pub mod grid;
+pub mod plan;
 pub mod record;
 pub mod run;
+pub mod slurm;
+pub mod store;
+pub mod sweep;
 
 pub use record::RunRecord;
 pub use record::{DEFAULT_SEED, RunConfig};

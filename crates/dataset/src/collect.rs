@@ -1,0 +1,218 @@
+//! The dataset CSV of a sweep: one row per finished run, in plan order, with the
+//! columns of SPEC §3, written atomically.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::plan::Plan;
+use crate::record::RunConfig;
+use crate::store::{self, SweepError};
+
+/// The dataset's columns, in order (SPEC §3).
+pub const COLUMNS: [&str; 20] = [
+    "n_particles",
+    "amplitude_mm",
+    "phase_shift_pi",
+    "fill_fraction",
+    "delta_min",
+    "delta_min_phase",
+    "delta_min_fixed",
+    "phi_caged",
+    "phi_caged_phase",
+    "state_ks",
+    "state_caging",
+    "label_ks",
+    "label_caging",
+    "seed",
+    "dt",
+    "periods",
+    "transient",
+    "frames_per_period",
+    "version",
+    "wall_seconds",
+];
+
+/// One dataset row. Field order = [`COLUMNS`]. Criteria a run did not produce are empty.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DatasetRow {
+    /// N.
+    pub n_particles: usize,
+    /// A (mm).
+    pub amplitude_mm: f64,
+    /// θ/π.
+    pub phase_shift_pi: f64,
+    /// Φ.
+    pub fill_fraction: f64,
+    /// δmin (instantaneous piston gap).
+    pub delta_min: Option<f64>,
+    /// Phase ψ (rad) of δmin.
+    pub delta_min_phase: Option<f64>,
+    /// δmin, fixed window.
+    pub delta_min_fixed: Option<f64>,
+    /// φcaged.
+    pub phi_caged: Option<f64>,
+    /// Phase ψ (rad) of φcaged.
+    pub phi_caged_phase: Option<f64>,
+    /// "gas" / "cluster" (KS).
+    pub state_ks: String,
+    /// "gas" / "cluster" (caging).
+    pub state_caging: String,
+    /// 1 = cluster, 0 = gas (KS).
+    pub label_ks: u8,
+    /// 1 = cluster, 0 = gas (caging).
+    pub label_caging: u8,
+    /// Seed of the run.
+    pub seed: u64,
+    /// δt (s).
+    pub dt: f64,
+    /// Periods, transient included.
+    pub periods: u32,
+    /// Transient periods.
+    pub transient: u32,
+    /// Frames per period.
+    pub frames_per_period: u32,
+    /// Code version.
+    pub version: String,
+    /// Wall-clock cost of the run (s).
+    pub wall_seconds: f64,
+}
+
+/// The fields of a run record the dataset reads (others are ignored).
+#[derive(Deserialize)]
+struct RecordColumns {
+    config: RunConfig,
+    fill_fraction: f64,
+    delta_min: Option<f64>,
+    delta_min_phase: Option<f64>,
+    delta_min_fixed: Option<f64>,
+    phi_caged: Option<f64>,
+    phi_caged_phase: Option<f64>,
+    state_ks: String,
+    state_caging: String,
+    dt: f64,
+    version: String,
+    wall_seconds: f64,
+}
+
+/// 1 for "cluster", 0 for "gas".
+fn label(state: &str, column: &str) -> Result<u8, String> {
+    match state {
+        "cluster" => Ok(1),
+        "gas" => Ok(0),
+        other => Err(format!(
+            "{column} = {other:?}: expected \"gas\" or \"cluster\""
+        )),
+    }
+}
+
+/// The dataset row of a run record.
+pub fn row_of_record(record: &serde_json::Value) -> Result<DatasetRow, String> {
+    let r = RecordColumns::deserialize(record).map_err(|e| format!("not a run record ({e})"))?;
+    Ok(DatasetRow {
+        n_particles: r.config.n_particles,
+        amplitude_mm: r.config.amplitude_mm,
+        phase_shift_pi: r.config.phase_shift_pi,
+        fill_fraction: r.fill_fraction,
+        delta_min: r.delta_min,
+        delta_min_phase: r.delta_min_phase,
+        delta_min_fixed: r.delta_min_fixed,
+        phi_caged: r.phi_caged,
+        phi_caged_phase: r.phi_caged_phase,
+        label_ks: label(&r.state_ks, "state_ks")?,
+        label_caging: label(&r.state_caging, "state_caging")?,
+        state_ks: r.state_ks,
+        state_caging: r.state_caging,
+        seed: r.config.seed,
+        dt: r.dt,
+        periods: r.config.periods,
+        transient: r.config.transient,
+        frames_per_period: r.config.frames_per_period,
+        version: r.version,
+        wall_seconds: r.wall_seconds,
+    })
+}
+
+/// What [`collect`] wrote.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CollectSummary {
+    /// Rows written.
+    pub rows: usize,
+    /// Plan indices without a finished point (not in the CSV).
+    pub missing: Vec<usize>,
+}
+
+/// Writes the dataset CSV of the sweep in `dir` to `out` (temp file + rename).
+/// A corrupt point file is an error and nothing is written.
+pub fn collect(dir: &Path, out: &Path) -> Result<CollectSummary, SweepError> {
+    let plan = Plan::read(dir)?;
+    let mut rows = Vec::with_capacity(plan.points.len());
+    let mut missing = Vec::new();
+    for p in &plan.points {
+        match store::read_point(dir, p)? {
+            None => missing.push(p.index),
+            Some(file) => {
+                let row =
+                    row_of_record(&file.record).map_err(|message| SweepError::CorruptPoint {
+                        path: store::point_path(dir, p.index),
+                        message,
+                    })?;
+                rows.push(row);
+            }
+        }
+    }
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    if rows.is_empty() {
+        writer
+            .write_record(COLUMNS)
+            .map_err(|e| SweepError::io(out, e.into()))?;
+    }
+    for row in &rows {
+        writer
+            .serialize(row)
+            .map_err(|e| SweepError::io(out, e.into()))?;
+    }
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| SweepError::io(out, std::io::Error::other(e.to_string())))?;
+    store::write_atomic(out, &bytes, true)?;
+    Ok(CollectSummary {
+        rows: rows.len(),
+        missing,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn row_struct_has_the_spec_columns_in_order() {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let row = DatasetRow {
+            n_particles: 1,
+            amplitude_mm: 2.0,
+            phase_shift_pi: 0.0,
+            fill_fraction: 0.1,
+            delta_min: None,
+            delta_min_phase: None,
+            delta_min_fixed: None,
+            phi_caged: None,
+            phi_caged_phase: None,
+            state_ks: "gas".into(),
+            state_caging: "gas".into(),
+            label_ks: 0,
+            label_caging: 0,
+            seed: 1,
+            dt: 1e-6,
+            periods: 1,
+            transient: 0,
+            frames_per_period: 1,
+            version: "v".into(),
+            wall_seconds: 1.0,
+        };
+        w.serialize(&row).unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        assert_eq!(text.lines().next().unwrap(), COLUMNS.join(","));
+    }
+}
