@@ -1,1 +1,32 @@
-//! placeholder
+//! Clustering criteria of the VIP-Gran cell over frames (SPEC §2), from any source: the
+//! granclust engine while it runs, a LAMMPS/LIGGGHTS text dump ([`dump`]), or tracked positions.
+//!
+//! - [`packing_profile`]: packing fraction along x in `k` slices, each bead's volume split
+//!   exactly between the slices it straddles ([`sphere_slab_volume`]);
+//! - [`ks_delta`]: Kolmogorov–Smirnov margin `δ = Kα/√k − Dmax` of a profile, with `Kα` from the
+//!   Kolmogorov distribution for any α ([`kolmogorov_critical_value`]);
+//! - [`voronoi_volumes`]: Voronoi cells of the bead centres bounded by the six walls, and the
+//!   caged fraction ([`caged_fraction`]);
+//! - [`CriteriaAccumulator`]: all of it phase-averaged over the analysed periods → [`Criteria`]
+//!   (δmin, δmin over the fixed window, φcaged, their phases and the two states).
+//!
+//! The crate does not depend on the engine: it reads [`Frame`]s.
+
+mod caging;
+mod criteria;
+pub mod dump;
+mod error;
+mod frame;
+mod ks;
+mod profile;
+mod voronoi;
+
+pub use caging::{caged_fraction, is_caged, local_packing_fractions, sphere_volume};
+pub use criteria::{Criteria, CriteriaAccumulator, CriteriaConfig, State};
+pub use error::AnalysisError;
+pub use frame::{Frame, Walls};
+pub use ks::{
+    KsResult, histogram_counts, kolmogorov_critical_value, kolmogorov_survival, ks_delta,
+};
+pub use profile::{packing_profile, sphere_slab_volume};
+pub use voronoi::{VOLUME_SUM_TOLERANCE, volume_sum_error, voronoi_volumes};

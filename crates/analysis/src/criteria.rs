@@ -1,0 +1,404 @@
+//! The clustering criteria of a run, accumulated frame by frame (SPEC §2): phase-averaged
+//! packing profiles → KS margin δ(ψ) → δmin, and Voronoi caged fraction per phase → φcaged.
+//!
+//! Memory is O(phases × slices), independent of the number of frames: a run never stores its
+//! trajectory. Order of work per frame: validate (O(N)), two profiles (O(N)), and on caging
+//! periods one bounded Voronoi tessellation (O(N log N), the expensive part).
+
+use std::f64::consts::TAU;
+
+use serde::{Deserialize, Serialize};
+
+use crate::caging::caged_fraction;
+use crate::ks::{kolmogorov_critical_value, ks_delta};
+use crate::profile::add_packing_profile;
+use crate::voronoi::voronoi_volumes_unchecked;
+use crate::{AnalysisError, Frame};
+
+/// Options of the criteria. `Default` = the reference values of SPEC §2.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CriteriaConfig {
+    /// Number of equal slices `k` of the profile along x (≥ 2). Default: 40 (= Lx/d).
+    pub slices: usize,
+    /// Significance α of the KS threshold `T = Kα/√k`, in (0, 1). Default: 0.05.
+    pub alpha: f64,
+    /// Frames (phases ψ) per excitation period (≥ 1). Default: 60.
+    pub phases: usize,
+    /// Fixed geometric window `[lo, hi]` along x (m) for `delta_min_fixed`: the cell at rest,
+    /// `[−Lx/2, +Lx/2]`. Default: (−0.02, 0.02).
+    pub fixed_window: (f64, f64),
+    /// `Tcaged`: a bead is caged when bead volume / Voronoi cell volume exceeds it, in (0, 1).
+    /// Default: 0.285.
+    pub caged_threshold: f64,
+    /// State threshold on φcaged: cluster when `φcaged >` it, in [0, 1). Default: 0.05.
+    pub phi_caged_threshold: f64,
+    /// Voronoi (caging) on every m-th analysed period only (periods `p` with `p % m == 0`), all
+    /// phases of those periods kept; the profiles use every frame. 1 = every period (≥ 1).
+    /// Default: 1.
+    pub caging_every: usize,
+}
+
+impl Default for CriteriaConfig {
+    fn default() -> Self {
+        Self {
+            slices: 40,
+            alpha: 0.05,
+            phases: 60,
+            fixed_window: (-0.02, 0.02),
+            caged_threshold: 0.285,
+            phi_caged_threshold: 0.05,
+            caging_every: 1,
+        }
+    }
+}
+
+impl CriteriaConfig {
+    /// Checks every option against its allowed range.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
+        let bad = |name: &'static str, value: String, allowed: &'static str| {
+            Err(AnalysisError::InvalidConfig {
+                name,
+                value,
+                allowed,
+            })
+        };
+        if self.slices < 2 {
+            return bad(
+                "slices",
+                self.slices.to_string(),
+                "need k >= 2 slices (reference: 40)",
+            );
+        }
+        if !(self.alpha > 0.0 && self.alpha < 1.0) {
+            return bad(
+                "alpha",
+                self.alpha.to_string(),
+                "need 0 < alpha < 1 (reference: 0.05)",
+            );
+        }
+        if self.phases < 1 {
+            return bad(
+                "phases",
+                self.phases.to_string(),
+                "need at least 1 frame per period (reference: 60)",
+            );
+        }
+        let (lo, hi) = self.fixed_window;
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return bad(
+                "fixed_window",
+                format!("({lo}, {hi})"),
+                "need finite lo < hi in m (reference: (-Lx/2, +Lx/2) = (-0.02, 0.02))",
+            );
+        }
+        if !(self.caged_threshold > 0.0 && self.caged_threshold < 1.0) {
+            return bad(
+                "caged_threshold",
+                self.caged_threshold.to_string(),
+                "need 0 < Tcaged < 1 (reference: 0.285)",
+            );
+        }
+        if !(self.phi_caged_threshold >= 0.0 && self.phi_caged_threshold < 1.0) {
+            return bad(
+                "phi_caged_threshold",
+                self.phi_caged_threshold.to_string(),
+                "need 0 <= threshold < 1 (reference: 0.05)",
+            );
+        }
+        if self.caging_every < 1 {
+            return bad(
+                "caging_every",
+                self.caging_every.to_string(),
+                "need m >= 1 (1 = Voronoi on every period)",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// State of the cell under one criterion. Serialised as `"gas"` / `"cluster"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum State {
+    /// Homogeneous granular gas (label 0).
+    Gas,
+    /// Dense cluster between the pistons (label 1).
+    Cluster,
+}
+
+impl State {
+    /// The ML label: 1 = cluster, 0 = gas.
+    pub fn label(self) -> u8 {
+        match self {
+            State::Gas => 0,
+            State::Cluster => 1,
+        }
+    }
+}
+
+impl std::fmt::Display for State {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            State::Gas => "gas",
+            State::Cluster => "cluster",
+        })
+    }
+}
+
+/// The criteria of a run (SPEC §2). Phases ψ are in radians, `ψ_p = 2π p / phases`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Criteria {
+    /// `δmin = min_ψ δ(ψ)` over the instantaneous piston gap `[x2(t), x1(t)]` (the default).
+    pub delta_min: f64,
+    /// Phase ψ (rad, in [0, 2π)) where `delta_min` occurs (the first one on ties).
+    pub delta_min_phase: f64,
+    /// `δmin` over the fixed window [`CriteriaConfig::fixed_window`] (the cell at rest).
+    pub delta_min_fixed: f64,
+    /// Phase ψ (rad) where `delta_min_fixed` occurs.
+    pub delta_min_fixed_phase: f64,
+    /// `φcaged = max_ψ` caged fraction.
+    pub phi_caged: f64,
+    /// Phase ψ (rad) where `phi_caged` occurs (the first one on ties).
+    pub phi_caged_phase: f64,
+    /// KS state: cluster when `delta_min < 0`.
+    pub state_ks: State,
+    /// Caging state: cluster when `phi_caged > phi_caged_threshold`.
+    pub state_caging: State,
+    /// δ(ψ) per phase over the instantaneous piston gap.
+    pub delta: Vec<f64>,
+    /// δ(ψ) per phase over the fixed window.
+    pub delta_fixed: Vec<f64>,
+    /// Caged fraction `Ncaged/N` per phase, averaged over the Voronoi-analysed periods.
+    pub caged_fraction: Vec<f64>,
+    /// Phase-averaged packing-fraction profile over the piston gap, `phases × slices`.
+    pub profile: Vec<Vec<f64>>,
+    /// Frames accumulated.
+    pub frames: usize,
+    /// Frames whose Voronoi tessellation was computed.
+    pub voronoi_frames: usize,
+}
+
+/// Accumulates the criteria frame by frame; [`finish`](Self::finish) gives the [`Criteria`].
+#[derive(Clone, Debug)]
+pub struct CriteriaAccumulator {
+    cfg: CriteriaConfig,
+    /// Σ over frames of the gap profile, `phases × slices`, row-major.
+    profile_sum: Vec<f64>,
+    /// Σ over frames of the fixed-window profile, `phases × slices`.
+    fixed_sum: Vec<f64>,
+    /// Frames per phase.
+    profile_frames: Vec<usize>,
+    /// Σ over Voronoi frames of the caged fraction, per phase.
+    caged_sum: Vec<f64>,
+    /// Voronoi frames per phase.
+    caging_frames: Vec<usize>,
+    beads: Option<usize>,
+    last_time: Option<f64>,
+    frames: usize,
+    voronoi_frames: usize,
+}
+
+impl CriteriaAccumulator {
+    /// An empty accumulator; fails on an invalid configuration.
+    pub fn new(cfg: CriteriaConfig) -> Result<Self, AnalysisError> {
+        cfg.validate()?;
+        let cells = cfg.phases * cfg.slices;
+        Ok(Self {
+            profile_sum: vec![0.0; cells],
+            fixed_sum: vec![0.0; cells],
+            profile_frames: vec![0; cfg.phases],
+            caged_sum: vec![0.0; cfg.phases],
+            caging_frames: vec![0; cfg.phases],
+            cfg,
+            beads: None,
+            last_time: None,
+            frames: 0,
+            voronoi_frames: 0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &CriteriaConfig {
+        &self.cfg
+    }
+
+    /// True when `add_frame` computes the Voronoi tessellation for frames of `period`.
+    pub fn is_caging_period(&self, period: usize) -> bool {
+        period.is_multiple_of(self.cfg.caging_every)
+    }
+
+    /// Adds one frame. `period` = index of the analysed period (0-based), `phase` = 0..phases.
+    /// Frames must come in strictly increasing time with a constant bead count; every bead
+    /// centre must lie within the walls. On error the accumulator is unchanged.
+    pub fn add_frame(
+        &mut self,
+        period: usize,
+        phase: usize,
+        frame: &Frame,
+    ) -> Result<(), AnalysisError> {
+        if phase >= self.cfg.phases {
+            return Err(AnalysisError::PhaseOutOfRange {
+                phase,
+                phases: self.cfg.phases,
+            });
+        }
+        frame.validate()?;
+        if let Some(previous) = self.last_time
+            && frame.time.partial_cmp(&previous) != Some(std::cmp::Ordering::Greater)
+        {
+            return Err(AnalysisError::NonMonotonicTime {
+                time: frame.time,
+                previous,
+            });
+        }
+        if let Some(expected) = self.beads
+            && expected != frame.len()
+        {
+            return Err(AnalysisError::BeadCountChanged {
+                time: frame.time,
+                expected,
+                got: frame.len(),
+            });
+        }
+        // The expensive, fallible part first, so that an error leaves no half-added frame.
+        let caged = if self.is_caging_period(period) {
+            let volumes = voronoi_volumes_unchecked(frame)?;
+            Some(caged_fraction(frame, &volumes, self.cfg.caged_threshold))
+        } else {
+            None
+        };
+        let k = self.cfg.slices;
+        let row = phase * k..(phase + 1) * k;
+        let w = frame.walls;
+        add_packing_profile(
+            frame,
+            w.x_lo,
+            w.x_hi,
+            &mut self.profile_sum[row.clone()],
+            1.0,
+        );
+        let (lo, hi) = self.cfg.fixed_window;
+        add_packing_profile(frame, lo, hi, &mut self.fixed_sum[row], 1.0);
+        self.profile_frames[phase] += 1;
+        if let Some(c) = caged {
+            self.caged_sum[phase] += c;
+            self.caging_frames[phase] += 1;
+            self.voronoi_frames += 1;
+        }
+        self.frames += 1;
+        self.beads = Some(frame.len());
+        self.last_time = Some(frame.time);
+        Ok(())
+    }
+
+    /// Frames accumulated so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// The criteria of the frames so far. Every phase needs at least one frame, and at least
+    /// one Voronoi frame (else [`AnalysisError::MissingPhases`]).
+    pub fn finish(&self) -> Result<Criteria, AnalysisError> {
+        let phases = self.cfg.phases;
+        let k = self.cfg.slices;
+        missing("profile", &self.profile_frames)?;
+        missing("caging (Voronoi)", &self.caging_frames)?;
+        let mean_rows = |sum: &[f64]| -> Vec<Vec<f64>> {
+            (0..phases)
+                .map(|p| {
+                    let n = self.profile_frames[p] as f64;
+                    sum[p * k..(p + 1) * k].iter().map(|s| s / n).collect()
+                })
+                .collect()
+        };
+        let profile = mean_rows(&self.profile_sum);
+        let fixed = mean_rows(&self.fixed_sum);
+        // Kα once (bisection), then T = Kα/√k as in `ks_delta`.
+        debug_assert!(kolmogorov_critical_value(self.cfg.alpha).is_finite());
+        let margins = |rows: &[Vec<f64>], what: &str| -> Result<Vec<f64>, AnalysisError> {
+            rows.iter()
+                .enumerate()
+                .map(|(p, row)| {
+                    let d = ks_delta(row, self.cfg.alpha).delta;
+                    if d.is_finite() {
+                        Ok(d)
+                    } else {
+                        Err(AnalysisError::BadFrame {
+                            time: f64::NAN,
+                            reason: format!(
+                                "phase {p}: the {what} profile holds no bead material, so its KS margin is undefined"
+                            ),
+                        })
+                    }
+                })
+                .collect()
+        };
+        let delta = margins(&profile, "piston-gap")?;
+        let delta_fixed = margins(&fixed, "fixed-window")?;
+        let caged_fraction: Vec<f64> = (0..phases)
+            .map(|p| self.caged_sum[p] / self.caging_frames[p] as f64)
+            .collect();
+        let phase_angle = |p: usize| TAU * p as f64 / phases as f64;
+        let (p_min, delta_min) = extreme(&delta, |a, b| a < b);
+        let (p_fixed, delta_min_fixed) = extreme(&delta_fixed, |a, b| a < b);
+        let (p_caged, phi_caged) = extreme(&caged_fraction, |a, b| a > b);
+        Ok(Criteria {
+            delta_min,
+            delta_min_phase: phase_angle(p_min),
+            delta_min_fixed,
+            delta_min_fixed_phase: phase_angle(p_fixed),
+            phi_caged,
+            phi_caged_phase: phase_angle(p_caged),
+            state_ks: if delta_min < 0.0 {
+                State::Cluster
+            } else {
+                State::Gas
+            },
+            state_caging: if phi_caged > self.cfg.phi_caged_threshold {
+                State::Cluster
+            } else {
+                State::Gas
+            },
+            delta,
+            delta_fixed,
+            caged_fraction,
+            profile,
+            frames: self.frames,
+            voronoi_frames: self.voronoi_frames,
+        })
+    }
+}
+
+/// Index and value of the first extreme of `values` under `better(candidate, best)`.
+fn extreme(values: &[f64], better: impl Fn(f64, f64) -> bool) -> (usize, f64) {
+    let mut best = (0, values[0]);
+    for (p, &v) in values.iter().enumerate().skip(1) {
+        if better(v, best.1) {
+            best = (p, v);
+        }
+    }
+    best
+}
+
+/// Error when some phase has no frame.
+fn missing(what: &'static str, counts: &[usize]) -> Result<(), AnalysisError> {
+    /// How many missing phases the message lists.
+    const LISTED: usize = 10;
+    let missing: Vec<usize> = counts
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| **n == 0)
+        .map(|(p, _)| p)
+        .take(LISTED)
+        .collect();
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(AnalysisError::MissingPhases {
+            what,
+            missing,
+            phases: counts.len(),
+        })
+    }
+}

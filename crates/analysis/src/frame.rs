@@ -1,0 +1,200 @@
+//! One instant of a trajectory: bead centres, radii, the time and the six walls.
+//!
+//! A frame borrows its arrays, so the engine (or a dump reader) hands its own buffers over
+//! without copying. The analysis never sees engine internals.
+
+use serde::{Deserialize, Serialize};
+
+use crate::AnalysisError;
+
+/// The six walls at one instant (m): `x_lo` = left piston `x2(t)`, `x_hi` = right piston `x1(t)`;
+/// `y` and `z` walls are fixed (±15 mm in the VIP-Gran cell).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Walls {
+    /// Left piston `x2(t) = −Lx/2 + A sin(2πFt + θ)` (m).
+    pub x_lo: f64,
+    /// Right piston `x1(t) = +Lx/2 + A sin(2πFt)` (m).
+    pub x_hi: f64,
+    /// Lower y wall (m). VIP-Gran: −0.015.
+    pub y_lo: f64,
+    /// Upper y wall (m). VIP-Gran: +0.015.
+    pub y_hi: f64,
+    /// Lower z wall (m). VIP-Gran: −0.015.
+    pub z_lo: f64,
+    /// Upper z wall (m). VIP-Gran: +0.015.
+    pub z_hi: f64,
+}
+
+impl Walls {
+    /// Walls of the VIP-Gran cell at time `t` (s) under the piston law of SPEC §1:
+    /// `x_hi = +Lx/2 + A sin(2πFt)`, `x_lo = −Lx/2 + A sin(2πFt + θ)`, `y, z = ±L/2`.
+    ///
+    /// `cell` = (Lx, Ly, Lz) at rest (m), `amplitude` A (m), `frequency` F (Hz), `phase_shift` θ (rad).
+    pub fn piston_law(
+        t: f64,
+        cell: [f64; 3],
+        amplitude: f64,
+        frequency: f64,
+        phase_shift: f64,
+    ) -> Self {
+        let wt = std::f64::consts::TAU * frequency * t;
+        Self {
+            x_lo: -0.5 * cell[0] + amplitude * (wt + phase_shift).sin(),
+            x_hi: 0.5 * cell[0] + amplitude * wt.sin(),
+            y_lo: -0.5 * cell[1],
+            y_hi: 0.5 * cell[1],
+            z_lo: -0.5 * cell[2],
+            z_hi: 0.5 * cell[2],
+        }
+    }
+
+    /// Cross-section `(y_hi − y_lo)(z_hi − z_lo)` (m²).
+    pub fn cross_section(&self) -> f64 {
+        (self.y_hi - self.y_lo) * (self.z_hi - self.z_lo)
+    }
+
+    /// Volume enclosed by the six walls (m³).
+    pub fn volume(&self) -> f64 {
+        (self.x_hi - self.x_lo) * self.cross_section()
+    }
+
+    fn bounds(&self) -> [(&'static str, f64, f64); 3] {
+        [
+            ("x", self.x_lo, self.x_hi),
+            ("y", self.y_lo, self.y_hi),
+            ("z", self.z_lo, self.z_hi),
+        ]
+    }
+}
+
+/// One frame: bead centres and radii (m), the time (s) and the walls at that time.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<'a> {
+    /// Time of the frame (s), counted from the start of the excitation.
+    pub time: f64,
+    /// Bead centres, x (m).
+    pub x: &'a [f64],
+    /// Bead centres, y (m).
+    pub y: &'a [f64],
+    /// Bead centres, z (m).
+    pub z: &'a [f64],
+    /// Bead radii (m).
+    pub radius: &'a [f64],
+    /// The six walls at `time`.
+    pub walls: Walls,
+}
+
+impl Frame<'_> {
+    /// Number of beads.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when the frame has no bead.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Checks the frame: equal array lengths, at least one bead, finite values, walls with
+    /// `lo < hi`, positive radii and every bead centre within the walls (`lo ≤ c ≤ hi`).
+    /// A bead's sphere may overlap a wall (soft contacts); its centre may not cross it.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
+        let bad = |reason: String| AnalysisError::BadFrame {
+            time: self.time,
+            reason,
+        };
+        if !self.time.is_finite() {
+            return Err(bad(format!("time {} is not finite", self.time)));
+        }
+        let n = self.x.len();
+        if self.y.len() != n || self.z.len() != n || self.radius.len() != n {
+            return Err(bad(format!(
+                "array lengths differ: x {}, y {}, z {}, radius {} (all must be equal)",
+                n,
+                self.y.len(),
+                self.z.len(),
+                self.radius.len()
+            )));
+        }
+        if n == 0 {
+            return Err(bad("the frame has no bead".into()));
+        }
+        for (axis, lo, hi) in self.walls.bounds() {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(bad(format!(
+                    "walls along {axis} are [{lo}, {hi}] m: need finite lo < hi"
+                )));
+            }
+        }
+        for (i, &r) in self.radius.iter().enumerate() {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(bad(format!(
+                    "bead {i} has radius {r} m: need a finite radius > 0"
+                )));
+            }
+        }
+        for ((axis, lo, hi), c) in self
+            .walls
+            .bounds()
+            .into_iter()
+            .zip([self.x, self.y, self.z])
+        {
+            for (index, &value) in c.iter().enumerate() {
+                // `!(lo <= v && v <= hi)` also catches NaN.
+                if !(lo <= value && value <= hi) {
+                    return Err(AnalysisError::BeadOutsideWalls {
+                        time: self.time,
+                        index,
+                        axis,
+                        value,
+                        lo,
+                        hi,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn piston_law_matches_spec_at_quarter_period() {
+        // t = T/4: sin(2πFt) = 1, so x_hi = Lx/2 + A; θ = π gives x_lo = −Lx/2 − A.
+        let w = Walls::piston_law(
+            0.25 / 15.0,
+            [0.04, 0.03, 0.03],
+            0.005,
+            15.0,
+            std::f64::consts::PI,
+        );
+        assert!((w.x_hi - 0.025).abs() < 1e-15);
+        assert!((w.x_lo + 0.025).abs() < 1e-15);
+        assert_eq!((w.y_lo, w.z_hi), (-0.015, 0.015));
+    }
+
+    #[test]
+    fn bead_outside_walls_is_an_error_naming_the_bead() {
+        let w = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+        let (x, y, z, r) = ([0.0, 0.021], [0.0, 0.0], [0.0, 0.0], [5e-4, 5e-4]);
+        let f = Frame {
+            time: 0.0,
+            x: &x,
+            y: &y,
+            z: &z,
+            radius: &r,
+            walls: w,
+        };
+        match f.validate() {
+            Err(AnalysisError::BeadOutsideWalls {
+                index: 1,
+                axis: "x",
+                ..
+            }) => {}
+            other => panic!("expected BeadOutsideWalls, got {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,85 @@
+//! Voronoi cell volumes of the bead centres, bounded by the six walls at the frame's instant.
+//!
+//! Backend: `meshless_voronoi` 0.7.2 (the Meshless Voronoi algorithm of Ray et al. 2018, with
+//! arbitrary-precision predicates for degeneracies). It clips every cell by the cuboid of the
+//! walls exactly, so no mirror images are needed, and builds the cells in parallel with rayon
+//! (the current rayon pool: install a 1-thread pool for single-threaded use). It agrees with
+//! voro++ to ~1e-12 per cell (`shared/reference/voronoi/`, tested in `tests/voronoi.rs`).
+
+use glam027::DVec3;
+use meshless_voronoi::{Dimensionality, VoronoiIntegrator, integrals::VolumeIntegral};
+
+use crate::{AnalysisError, Frame};
+
+/// Relative tolerance on `|Σ cell volumes − wall volume| / wall volume`, checked on every frame
+/// (an O(N) sum next to the O(N log N) tessellation). Exact cells meet it with round-off to spare
+/// (~1e-15 measured at N = 5643); a missing or overlapping cell misses it by orders of magnitude.
+pub const VOLUME_SUM_TOLERANCE: f64 = 1e-12;
+
+/// Voronoi cell volume (m³) of every bead centre, the cells bounded by the six walls of the
+/// frame, in the frame's bead order. Checks the frame first (a centre outside the walls is an
+/// error) and checks that the cells fill the walls to [`VOLUME_SUM_TOLERANCE`].
+pub fn voronoi_volumes(frame: &Frame) -> Result<Vec<f64>, AnalysisError> {
+    frame.validate()?;
+    voronoi_volumes_unchecked(frame)
+}
+
+/// [`voronoi_volumes`] for a frame already validated.
+pub(crate) fn voronoi_volumes_unchecked(frame: &Frame) -> Result<Vec<f64>, AnalysisError> {
+    let w = frame.walls;
+    let generators: Vec<DVec3> = (0..frame.len())
+        .map(|i| DVec3::new(frame.x[i], frame.y[i], frame.z[i]))
+        .collect();
+    let anchor = DVec3::new(w.x_lo, w.y_lo, w.z_lo);
+    let width = DVec3::new(w.x_hi - w.x_lo, w.y_hi - w.y_lo, w.z_hi - w.z_lo);
+    // meshless_voronoi asserts on degenerate input (two coincident centres, a centre exactly on
+    // a wall): turn its panic into an error instead of aborting a run.
+    let build = std::panic::AssertUnwindSafe(|| {
+        VoronoiIntegrator::build(
+            &generators,
+            None,
+            anchor,
+            width,
+            Dimensionality::ThreeD,
+            false,
+        )
+        .compute_cell_integrals::<VolumeIntegral>()
+        .into_iter()
+        .map(|v| v.volume)
+        .collect::<Vec<f64>>()
+    });
+    let volumes = std::panic::catch_unwind(build).map_err(|payload| {
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        AnalysisError::VoronoiFailed {
+            time: frame.time,
+            reason: what,
+        }
+    })?;
+    check_volume_sum(frame, &volumes)?;
+    Ok(volumes)
+}
+
+/// Relative error of Σ cell volumes against the volume enclosed by the walls.
+pub fn volume_sum_error(frame: &Frame, volumes: &[f64]) -> f64 {
+    let expected = frame.walls.volume();
+    let sum: f64 = volumes.iter().sum();
+    ((sum - expected) / expected).abs()
+}
+
+fn check_volume_sum(frame: &Frame, volumes: &[f64]) -> Result<(), AnalysisError> {
+    let rel_error = volume_sum_error(frame, volumes);
+    if volumes.len() != frame.len() || rel_error.is_nan() || rel_error > VOLUME_SUM_TOLERANCE {
+        return Err(AnalysisError::VoronoiVolumeSum {
+            time: frame.time,
+            sum: volumes.iter().sum(),
+            expected: frame.walls.volume(),
+            rel_error,
+            tolerance: VOLUME_SUM_TOLERANCE,
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,10 @@
+//! Integration tests of the clustering criteria: golden vectors from `shared/reference/`
+//! (voro++, scipy's Kolmogorov distribution) and analytic cases.
+
+mod caging_fcc;
+mod common;
+mod criteria;
+mod dump_roundtrip;
+mod ks_reference;
+mod profile_exact;
+mod voronoi_reference;
