@@ -1,1 +1,35 @@
-//! placeholder
+//! granclust-report: the figures of SPEC §4 (parity plots, phase-diagram maps, ROC curves,
+//! packing-fraction profiles, frame snapshots, confusion tables) as PNG + SVG, and the
+//! self-contained HTML report with its Markdown twin.
+//!
+//! The crate depends on no other granclust crate: every figure takes plain data
+//! ([`ParityData`], …), and the adapters in [`inputs`] read the JSON files of the other
+//! stages with their own tolerant serde structs.
+
+mod cell;
+mod colour;
+mod colour_bar;
+mod confusion;
+mod error;
+mod figure;
+mod font;
+pub mod gallery;
+pub mod iso;
+mod map;
+mod parity;
+mod profile;
+mod roc;
+mod snapshot;
+mod stroke;
+
+pub use cell::fill_fraction;
+pub use colour::{DivergingMap, series_colour, viridis};
+pub use confusion::{ConfusionData, ConfusionTable};
+pub use error::ReportError;
+pub use figure::{DrawResult, Figure, FigureFiles, save_figure, write_atomic};
+pub use font::{FONT_FAMILY, ensure_font};
+pub use map::{MapCriterion, MapData, TrainingEdge};
+pub use parity::ParityData;
+pub use profile::ProfileData;
+pub use roc::{RocCurve, RocData};
+pub use snapshot::{SNAPSHOT_PX_PER_MM, Snapshot};
