@@ -1,0 +1,187 @@
+//! Neighbour search: a uniform cell grid builds a full Verlet list (every pair (i, j)
+//! with |ri − rj| < 2R + skin appears in the lists of both i and j, sorted by j).
+//! The tangential history of each entry lives beside it and is carried across
+//! rebuilds. The list is rebuilt when a bead has moved more than skin/2 since the
+//! last build, so no pair closer than 2R is ever missing.
+
+/// Largest number of grid cells along one axis (the grid is clamped beyond it).
+const MAX_CELLS_PER_AXIS: usize = 512;
+
+/// Uniform grid over a fixed box; beads outside are clamped into the edge cells.
+#[derive(Debug, Clone)]
+pub struct CellGrid {
+    lo: [f64; 3],
+    inv_h: [f64; 3],
+    dims: [usize; 3],
+    cell_start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl CellGrid {
+    /// A grid over `[lo, hi]` with cells no smaller than `min_cell` (m).
+    pub fn new(lo: [f64; 3], hi: [f64; 3], min_cell: f64) -> Self {
+        let mut dims = [1usize; 3];
+        let mut inv_h = [0.0; 3];
+        for a in 0..3 {
+            let ext = (hi[a] - lo[a]).max(min_cell);
+            dims[a] = ((ext / min_cell).floor() as usize).clamp(1, MAX_CELLS_PER_AXIS);
+            inv_h[a] = dims[a] as f64 / ext;
+        }
+        Self {
+            lo,
+            inv_h,
+            dims,
+            cell_start: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            items: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn coord(&self, a: usize, v: f64) -> usize {
+        let c = ((v - self.lo[a]) * self.inv_h[a]).floor();
+        if c.is_nan() || c < 0.0 {
+            0
+        } else {
+            (c as usize).min(self.dims[a] - 1)
+        }
+    }
+
+    #[inline(always)]
+    fn cell_of(&self, p: [f64; 3]) -> [usize; 3] {
+        [
+            self.coord(0, p[0]),
+            self.coord(1, p[1]),
+            self.coord(2, p[2]),
+        ]
+    }
+
+    #[inline(always)]
+    fn index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// Bins the beads (counting sort; within a cell, beads are in index order).
+    pub fn bin(&mut self, x: &[f64], y: &[f64], z: &[f64]) {
+        let n = x.len();
+        self.cell_start.iter_mut().for_each(|c| *c = 0);
+        let mut cell_of = Vec::with_capacity(n);
+        for i in 0..n {
+            let c = self.index(self.cell_of([x[i], y[i], z[i]]));
+            cell_of.push(c as u32);
+            self.cell_start[c + 1] += 1;
+        }
+        for c in 1..self.cell_start.len() {
+            self.cell_start[c] += self.cell_start[c - 1];
+        }
+        self.items.resize(n, 0);
+        let mut fill = self.cell_start.clone();
+        for (i, &c) in cell_of.iter().enumerate() {
+            self.items[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+    }
+
+    /// Calls `f(j)` for every binned bead in the 27 cells around point `p`.
+    #[inline(always)]
+    pub fn for_each_near(&self, p: [f64; 3], mut f: impl FnMut(u32)) {
+        let c = self.cell_of(p);
+        let lo = |a: usize| c[a].saturating_sub(1);
+        let hi = |a: usize| (c[a] + 1).min(self.dims[a] - 1);
+        for cz in lo(2)..=hi(2) {
+            for cy in lo(1)..=hi(1) {
+                let row = self.index([0, cy, cz]);
+                let s = self.cell_start[row + lo(0)] as usize;
+                let e = self.cell_start[row + hi(0) + 1] as usize;
+                for &j in &self.items[s..e] {
+                    f(j);
+                }
+            }
+        }
+    }
+}
+
+/// Full Verlet list in compressed rows, with one tangential history per entry.
+#[derive(Debug, Clone, Default)]
+pub struct VerletList {
+    /// Row starts: the neighbours of i are `j[start[i]..start[i+1]]`.
+    pub start: Vec<u32>,
+    /// Neighbour indices, sorted within each row.
+    pub j: Vec<u32>,
+    /// Tangential spring displacement ξ of each entry (m); zero when not in contact.
+    pub hist: Vec<[f64; 3]>,
+    /// Cutoff 2R + skin used at the last build (m).
+    pub cutoff: f64,
+}
+
+impl VerletList {
+    /// Neighbours of bead `i`.
+    pub fn row(&self, i: usize) -> &[u32] {
+        &self.j[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// Rebuilds the list with cutoff `cutoff` (m), carrying the history of the pairs
+    /// that stay in the list.
+    pub fn rebuild(&mut self, grid: &mut CellGrid, x: &[f64], y: &[f64], z: &[f64], cutoff: f64) {
+        let n = x.len();
+        grid.bin(x, y, z);
+        let c2 = cutoff * cutoff;
+        let mut start = Vec::with_capacity(n + 1);
+        let mut js: Vec<u32> = Vec::with_capacity(self.j.len().max(4 * n));
+        start.push(0u32);
+        for i in 0..n {
+            let (xi, yi, zi) = (x[i], y[i], z[i]);
+            let row0 = js.len();
+            grid.for_each_near([xi, yi, zi], |j| {
+                let j = j as usize;
+                if j != i {
+                    let dx = x[j] - xi;
+                    let dy = y[j] - yi;
+                    let dz = z[j] - zi;
+                    if dx * dx + dy * dy + dz * dz < c2 {
+                        js.push(j as u32);
+                    }
+                }
+            });
+            js[row0..].sort_unstable();
+            start.push(js.len() as u32);
+        }
+        let mut hist = vec![[0.0; 3]; js.len()];
+        if self.start.len() == n + 1 {
+            for i in 0..n {
+                let (os, oe) = (self.start[i] as usize, self.start[i + 1] as usize);
+                let (ns, ne) = (start[i] as usize, start[i + 1] as usize);
+                let (mut a, mut b) = (os, ns);
+                while a < oe && b < ne {
+                    match self.j[a].cmp(&js[b]) {
+                        std::cmp::Ordering::Less => a += 1,
+                        std::cmp::Ordering::Greater => b += 1,
+                        std::cmp::Ordering::Equal => {
+                            hist[b] = self.hist[a];
+                            a += 1;
+                            b += 1;
+                        }
+                    }
+                }
+            }
+        }
+        self.start = start;
+        self.j = js;
+        self.hist = hist;
+        self.cutoff = cutoff;
+    }
+}
+
+/// All pairs (i < j) closer than `cutoff` (m), by O(N²) brute force (for tests).
+pub fn brute_force_pairs(x: &[f64], y: &[f64], z: &[f64], cutoff: f64) -> Vec<(u32, u32)> {
+    let c2 = cutoff * cutoff;
+    let mut out = Vec::new();
+    for i in 0..x.len() {
+        for j in i + 1..x.len() {
+            let (dx, dy, dz) = (x[j] - x[i], y[j] - y[i], z[j] - z[i]);
+            if dx * dx + dy * dy + dz * dz < c2 {
+                out.push((i as u32, j as u32));
+            }
+        }
+    }
+    out
+}

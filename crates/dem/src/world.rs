@@ -1,0 +1,916 @@
+//! [`World`]: owns the whole state (structure of arrays) and advances it with velocity
+//! Verlet, translation and rotation:
+//!
+//! 1. half kick + drift (parallel over beads): v½ = v + F δt/2m, ω½ = ω + T δt/2I, x += v½ δt;
+//! 2. Verlet-list rebuild when a bead moved more than skin/2 since the last one;
+//! 3. forces at t + δt from x(t+δt), v½, ω½ and the pistons' closed-form position and
+//!    velocity (parallel over beads, full neighbour list), then the second half kick.
+//!
+//! **Determinism**: each bead sums its own forces, over its own sorted neighbour row,
+//! then the six walls, in a fixed order; a pair force is always evaluated with the
+//! lower index as body a, so F_ij = −F_ji bit for bit and both copies of the
+//! tangential history stay identical. Results are therefore bit-identical for any
+//! thread count and any machine with IEEE-754 f64 (no fused multiply-add is requested).
+
+use rayon::prelude::*;
+
+use crate::config::{SimSetup, piston_positions, piston_velocities};
+use crate::contact::{ContactLaw, PairConstants};
+use crate::error::{ConfigError, StepError};
+use crate::insertion::insert;
+use crate::neighbours::{CellGrid, VerletList};
+
+/// Largest allowed overlap, as a fraction of d, before a step is declared unstable.
+pub const MAX_OVERLAP_FRACTION: f64 = 0.10;
+/// Moment of inertia of a solid sphere, I = (2/5) m R².
+pub const SPHERE_INERTIA_FACTOR: f64 = 0.4;
+/// Blocks of beads per worker thread in the parallel loops.
+const BLOCKS_PER_THREAD: usize = 2;
+
+/// Names of the six walls, in the order of [`World::walls`].
+pub const WALL_NAMES: [&str; 6] = [
+    "left piston",
+    "right piston",
+    "wall y-",
+    "wall y+",
+    "wall z-",
+    "wall z+",
+];
+
+/// The simulated cell: beads, walls, neighbour list and contact history.
+pub struct World {
+    setup: SimSetup,
+    pool: std::sync::Arc<rayon::ThreadPool>,
+    step: u64,
+    /// Positions x(t) (m).
+    pos: [Vec<f64>; 3],
+    /// Look-ahead positions x(t + δt) (m), written by the force pass.
+    pos_next: [Vec<f64>; 3],
+    /// Velocities and spins at time() (m/s, rad/s): vx, vy, vz, ωx, ωy, ωz.
+    vel: [Vec<f64>; 6],
+    /// v(t − δt/2), ω(t − δt/2): the velocities the contacts at t see.
+    half: Vec<[f64; 6]>,
+    /// v(t + δt/2), ω(t + δt/2), written by the force pass.
+    half_next: Vec<[f64; 6]>,
+    /// Tangential history against each of the six walls (m).
+    wall_hist: Vec<[[f64; 3]; 6]>,
+    /// Bit w set while bead i touches wall w.
+    wall_touch: Vec<u8>,
+    radius: Vec<f64>,
+    list: VerletList,
+    grid: CellGrid,
+    x_ref: Vec<[f64; 3]>,
+    blocks: Vec<usize>,
+    rebuilds: u64,
+    /// Largest squared displacement of x(t + δt) since the last list build (m²).
+    next_disp2: f64,
+    k: Kernel,
+}
+
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World")
+            .field("n", &self.len())
+            .field("step", &self.step)
+            .field("dt", &self.k.dt)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Constants of the force kernel.
+#[derive(Debug, Clone, Copy)]
+struct Kernel {
+    dt: f64,
+    r: f64,
+    inv_m: f64,
+    inv_i: f64,
+    mass: f64,
+    gravity: [f64; 3],
+    pp: PairConstants,
+    pw: PairConstants,
+    law: ContactLaw,
+    max_overlap: f64,
+    skin: f64,
+}
+
+/// Walls at one instant: positions [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] (m) and the
+/// x velocities of the two pistons (m/s).
+#[derive(Debug, Clone, Copy)]
+struct WallState {
+    pos: [f64; 6],
+    v_lo: f64,
+    v_hi: f64,
+}
+
+#[inline(always)]
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn split_by<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
+    for w in bounds.windows(2) {
+        let (h, t) = std::mem::take(&mut s).split_at_mut(w[1] - w[0]);
+        out.push(h);
+        s = t;
+    }
+    out
+}
+
+fn split_each<'a, const K: usize>(
+    arrays: &'a mut [Vec<f64>; K],
+    bounds: &[usize],
+) -> Vec<[&'a mut [f64]; K]> {
+    let mut iters: Vec<std::vec::IntoIter<&'a mut [f64]>> = arrays
+        .iter_mut()
+        .map(|a| split_by(a, bounds).into_iter())
+        .collect();
+    (1..bounds.len())
+        .map(|_| std::array::from_fn(|c| iters[c].next().unwrap_or_default()))
+        .collect()
+}
+
+/// Mutable view of one block of beads for the force pass.
+struct ForceBlock<'a> {
+    first: usize,
+    hist_base: usize,
+    hist: &'a mut [[f64; 3]],
+    wall_hist: &'a mut [[[f64; 3]; 6]],
+    wall_touch: &'a mut [u8],
+    vel: [&'a mut [f64]; 6],
+    half_next: &'a mut [[f64; 6]],
+    pos_next: [&'a mut [f64]; 3],
+}
+
+/// What a block of the force pass reports.
+struct BlockOut {
+    max_disp2: f64,
+    error: Option<StepError>,
+}
+
+impl World {
+    /// Inserts the beads at random (no overlap) with random velocities, from the seed.
+    pub fn new(setup: SimSetup) -> Result<World, ConfigError> {
+        let init = insert(setup.config())?;
+        let n = init.pos[0].len();
+        let zero = vec![0.0; n];
+        let [vx, vy, vz] = init.vel;
+        Self::assemble(
+            setup,
+            init.pos,
+            [vx, vy, vz, zero.clone(), zero.clone(), zero],
+        )
+    }
+
+    /// A world with the given positions (m), velocities (m/s) and spins (rad/s) instead
+    /// of a random insertion (for tests and validation). Lengths must equal N.
+    pub fn from_state(
+        setup: SimSetup,
+        pos: &[[f64; 3]],
+        vel: &[[f64; 3]],
+        spin: &[[f64; 3]],
+    ) -> Result<World, ConfigError> {
+        let n = setup.config().n_particles;
+        if pos.len() != n || vel.len() != n || spin.len() != n {
+            return Err(ConfigError::BadState(format!(
+                "{} positions, {} velocities, {} spins for n_particles = {n}; give exactly n of each",
+                pos.len(),
+                vel.len(),
+                spin.len()
+            )));
+        }
+        let col = |v: &[[f64; 3]], a: usize| v.iter().map(|p| p[a]).collect::<Vec<f64>>();
+        Self::assemble(
+            setup,
+            [col(pos, 0), col(pos, 1), col(pos, 2)],
+            [
+                col(vel, 0),
+                col(vel, 1),
+                col(vel, 2),
+                col(spin, 0),
+                col(spin, 1),
+                col(spin, 2),
+            ],
+        )
+    }
+
+    fn assemble(
+        setup: SimSetup,
+        pos: [Vec<f64>; 3],
+        vel: [Vec<f64>; 6],
+    ) -> Result<World, ConfigError> {
+        let c = setup.config().clone();
+        let threads = setup.threads();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("granclust-dem-{i}"))
+            .build()
+            .map_err(|e| ConfigError::ThreadPool {
+                threads,
+                message: e.to_string(),
+            })?;
+        let pool = std::sync::Arc::new(pool);
+        let m = &c.material;
+        let r = m.radius();
+        let mass = m.mass();
+        let n = pos[0].len();
+        for i in 0..n {
+            for (a, p) in pos.iter().enumerate() {
+                if !p[i].is_finite() {
+                    return Err(ConfigError::BadState(format!(
+                        "particle {i} has a non-finite coordinate {a}; give finite positions"
+                    )));
+                }
+            }
+        }
+        let skin = c.skin_diameters * m.diameter;
+        let k = Kernel {
+            dt: setup.dt(),
+            r,
+            inv_m: 1.0 / mass,
+            inv_i: 1.0 / (SPHERE_INERTIA_FACTOR * mass * r * r),
+            mass,
+            gravity: c.gravity,
+            pp: setup.pp,
+            pw: setup.pw,
+            law: c.contact,
+            max_overlap: MAX_OVERLAP_FRACTION * m.diameter,
+            skin,
+        };
+        let amp = if c.piston_motion == crate::config::PistonMotion::Sinusoidal {
+            c.amplitude
+        } else {
+            0.0
+        };
+        let lo = [-0.5 * c.cell.lx - amp, -0.5 * c.cell.ly, -0.5 * c.cell.lz];
+        let hi = [0.5 * c.cell.lx + amp, 0.5 * c.cell.ly, 0.5 * c.cell.lz];
+        let grid = CellGrid::new(lo, hi, 2.0 * r + skin);
+        let half: Vec<[f64; 6]> = (0..n).map(|i| std::array::from_fn(|c| vel[c][i])).collect();
+        let mut w = World {
+            setup,
+            pool,
+            step: 0,
+            pos_next: pos.clone(),
+            pos,
+            vel,
+            half_next: half.clone(),
+            half,
+            wall_hist: vec![[[0.0; 3]; 6]; n],
+            wall_touch: vec![0; n],
+            radius: vec![r; n],
+            list: VerletList::default(),
+            grid,
+            x_ref: vec![[0.0; 3]; n],
+            blocks: Vec::new(),
+            rebuilds: 0,
+            next_disp2: 0.0,
+            k,
+        };
+        w.rebuild();
+        // Forces at t = 0: the given velocities stay, the look-ahead x(δt) is computed.
+        let pool = std::sync::Arc::clone(&w.pool);
+        pool.install(|| w.force_pass(true))
+            .map_err(|e| ConfigError::BadState(e.to_string()))?;
+        Ok(w)
+    }
+
+    fn wall_state(&self, t: f64) -> WallState {
+        let c = self.setup.config();
+        let (xl, xr) = piston_positions(c, t);
+        let (vl, vr) = piston_velocities(c, t);
+        WallState {
+            pos: [
+                xl,
+                xr,
+                -0.5 * c.cell.ly,
+                0.5 * c.cell.ly,
+                -0.5 * c.cell.lz,
+                0.5 * c.cell.lz,
+            ],
+            v_lo: vl,
+            v_hi: vr,
+        }
+    }
+
+    fn rebuild(&mut self) {
+        let cutoff = 2.0 * self.k.r + self.k.skin;
+        let [x, y, z] = &self.pos;
+        self.list.rebuild(&mut self.grid, x, y, z, cutoff);
+        for i in 0..self.len() {
+            self.x_ref[i] = [x[i], y[i], z[i]];
+        }
+        // Blocks balanced on beads + list entries.
+        let n = self.len();
+        let nb = (self.setup.threads() * BLOCKS_PER_THREAD).clamp(1, n.max(1));
+        let total = n + self.list.j.len();
+        let mut blocks = vec![0usize];
+        let mut i = 0usize;
+        for b in 1..nb {
+            let target = total * b / nb;
+            while i < n && i + self.list.start[i] as usize <= target {
+                i += 1;
+            }
+            blocks.push(i.max(*blocks.last().unwrap_or(&0)));
+        }
+        blocks.push(n);
+        self.blocks = blocks;
+        self.rebuilds += 1;
+    }
+
+    /// Advances one time step δt.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        self.advance(1)
+    }
+
+    /// Advances `steps` time steps (one thread-pool entry for all of them: use this in
+    /// loops). Stops at the first unstable step.
+    pub fn advance(&mut self, steps: u64) -> Result<(), StepError> {
+        let pool = std::sync::Arc::clone(&self.pool);
+        pool.install(|| {
+            for _ in 0..steps {
+                self.step_inner()?;
+            }
+            Ok(())
+        })
+    }
+
+    fn step_inner(&mut self) -> Result<(), StepError> {
+        std::mem::swap(&mut self.pos, &mut self.pos_next);
+        std::mem::swap(&mut self.half, &mut self.half_next);
+        self.step += 1;
+        let half_skin = 0.5 * self.k.skin;
+        if self.next_disp2 > half_skin * half_skin {
+            self.rebuild();
+        }
+        self.force_pass(false)
+    }
+
+    /// Forces at time() from x(t), v(t − δt/2); then v(t) (unless `initial`), v(t + δt/2)
+    /// and the look-ahead x(t + δt).
+    fn force_pass(&mut self, initial: bool) -> Result<(), StepError> {
+        let walls = self.wall_state(self.time());
+        let bounds = &self.blocks;
+        let hist_bounds: Vec<usize> = bounds
+            .iter()
+            .map(|&b| self.list.start[b] as usize)
+            .collect();
+        let hists = split_by(&mut self.list.hist, &hist_bounds);
+        let whs = split_by(&mut self.wall_hist, bounds);
+        let wts = split_by(&mut self.wall_touch, bounds);
+        let hns = split_by(&mut self.half_next, bounds);
+        let vels = split_each(&mut self.vel, bounds);
+        let pns = split_each(&mut self.pos_next, bounds);
+        let blocks: Vec<ForceBlock> = hists
+            .into_iter()
+            .zip(whs)
+            .zip(wts)
+            .zip(hns)
+            .zip(vels)
+            .zip(pns)
+            .enumerate()
+            .map(
+                |(bi, (((((hist, wall_hist), wall_touch), half_next), vel), pos_next))| {
+                    ForceBlock {
+                        first: bounds[bi],
+                        hist_base: hist_bounds[bi],
+                        hist,
+                        wall_hist,
+                        wall_touch,
+                        vel,
+                        half_next,
+                        pos_next,
+                    }
+                },
+            )
+            .collect();
+        let ctx = ForceCtx {
+            k: self.k,
+            step: self.step,
+            walls,
+            initial,
+            pos: [&self.pos[0], &self.pos[1], &self.pos[2]],
+            half: &self.half,
+            x_ref: &self.x_ref,
+            start: &self.list.start,
+            nbr: &self.list.j,
+        };
+        let outs: Vec<BlockOut> = blocks.into_par_iter().map(|b| ctx.run_block(b)).collect();
+        self.next_disp2 = outs.iter().fold(0.0f64, |m, o| m.max(o.max_disp2));
+        match outs.into_iter().find_map(|o| o.error) {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Simulated time t = step_count · δt (s).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.k.dt
+    }
+    /// Steps done since t = 0.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+    /// Number of beads N.
+    pub fn len(&self) -> usize {
+        self.pos[0].len()
+    }
+    /// True when there are no beads (never, for a validated setup).
+    pub fn is_empty(&self) -> bool {
+        self.pos[0].is_empty()
+    }
+    /// Positions x (m).
+    pub fn x(&self) -> &[f64] {
+        &self.pos[0]
+    }
+    /// Positions y (m).
+    pub fn y(&self) -> &[f64] {
+        &self.pos[1]
+    }
+    /// Positions z (m).
+    pub fn z(&self) -> &[f64] {
+        &self.pos[2]
+    }
+    /// Velocities vx (m/s) at time().
+    pub fn vx(&self) -> &[f64] {
+        &self.vel[0]
+    }
+    /// Velocities vy (m/s) at time().
+    pub fn vy(&self) -> &[f64] {
+        &self.vel[1]
+    }
+    /// Velocities vz (m/s) at time().
+    pub fn vz(&self) -> &[f64] {
+        &self.vel[2]
+    }
+    /// Angular velocities (ωx, ωy, ωz) (rad/s) at time().
+    pub fn spin(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.vel[3], &self.vel[4], &self.vel[5])
+    }
+    /// Radii (m).
+    pub fn radius(&self) -> &[f64] {
+        &self.radius
+    }
+    /// The validated setup.
+    pub fn setup(&self) -> &SimSetup {
+        &self.setup
+    }
+    /// The Verlet list (rows, neighbours, tangential history).
+    pub fn neighbour_list(&self) -> &VerletList {
+        &self.list
+    }
+    /// Number of Verlet-list builds so far (including the initial one).
+    pub fn rebuild_count(&self) -> u64 {
+        self.rebuilds
+    }
+    /// Forces the Verlet list to be rebuilt now (tests).
+    pub fn rebuild_neighbours(&mut self) {
+        self.rebuild();
+    }
+    /// Pistons (x_left = x2(t), x_right = x1(t)) (m), closed form at time().
+    pub fn pistons(&self) -> (f64, f64) {
+        piston_positions(self.setup.config(), self.time())
+    }
+    /// Piston velocities (v_left, v_right) (m/s), closed form at time().
+    pub fn piston_velocities(&self) -> (f64, f64) {
+        piston_velocities(self.setup.config(), self.time())
+    }
+    /// Walls [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] (m) at time().
+    pub fn walls(&self) -> [f64; 6] {
+        self.wall_state(self.time()).pos
+    }
+    /// Kinetic energy, translational + rotational: Σ ½ m v² + ½ I ω² (J).
+    pub fn kinetic_energy(&self) -> f64 {
+        let i_m = SPHERE_INERTIA_FACTOR * self.k.mass * self.k.r * self.k.r;
+        let mut e = 0.0;
+        for i in 0..self.len() {
+            let v = |c: usize| self.vel[c][i];
+            let v2 = v(0) * v(0) + v(1) * v(1) + v(2) * v(2);
+            let w2 = v(3) * v(3) + v(4) * v(4) + v(5) * v(5);
+            e += 0.5 * self.k.mass * v2 + 0.5 * i_m * w2;
+        }
+        e
+    }
+    /// Elastic energy stored in the normal Hertz springs, Σ (2/5) kn δ^{5/2} over
+    /// contacts (pairs once, walls) (J). The tangential springs are not included.
+    pub fn elastic_energy(&self) -> f64 {
+        let mut e = 0.0;
+        self.for_each_overlap(|o| {
+            let pc = if o.wall.is_some() {
+                &self.k.pw
+            } else {
+                &self.k.pp
+            };
+            e += crate::contact::normal::hertz::hertz_energy(pc, o.delta);
+        });
+        e
+    }
+    /// Largest current overlap (m), over pairs and walls; 0 when nothing touches.
+    pub fn max_overlap(&self) -> f64 {
+        let mut m = 0.0f64;
+        self.for_each_overlap(|o| m = m.max(o.delta));
+        m
+    }
+    /// Number of current contacts (pairs once, plus bead–wall contacts).
+    pub fn contact_count(&self) -> usize {
+        let mut c = 0;
+        self.for_each_overlap(|_| c += 1);
+        c
+    }
+
+    /// Every current overlap: pairs (i < j) from the Verlet list, then walls.
+    pub fn for_each_overlap(&self, mut f: impl FnMut(Overlap)) {
+        let walls = self.walls();
+        let d = 2.0 * self.k.r;
+        for i in 0..self.len() {
+            for &j in self.list.row(i) {
+                let j = j as usize;
+                if j > i {
+                    let [x, y, z] = &self.pos;
+                    let (dx, dy, dz) = (x[j] - x[i], y[j] - y[i], z[j] - z[i]);
+                    let r2 = dx * dx + dy * dy + dz * dz;
+                    if r2 < d * d {
+                        f(Overlap {
+                            i,
+                            j: Some(j),
+                            wall: None,
+                            delta: d - r2.sqrt(),
+                        });
+                    }
+                }
+            }
+            let p = [self.pos[0][i], self.pos[1][i], self.pos[2][i]];
+            for (w, &wp) in walls.iter().enumerate() {
+                let dist = if w.is_multiple_of(2) {
+                    p[w / 2] - wp
+                } else {
+                    wp - p[w / 2]
+                };
+                if dist < self.k.r {
+                    f(Overlap {
+                        i,
+                        j: None,
+                        wall: Some(w),
+                        delta: self.k.r - dist,
+                    });
+                }
+            }
+        }
+    }
+
+    /// Pair forces of every current particle–particle contact as evaluated by the
+    /// kernel (without updating the history): (i, j, force on i from j) for every
+    /// ordered entry (i, j) of the list (diagnostic for Newton's third law).
+    pub fn pair_forces(&self) -> Vec<(usize, usize, [f64; 3])> {
+        let ctx = ForceCtx {
+            k: self.k,
+            step: self.step,
+            walls: self.wall_state(self.time()),
+            initial: false,
+            pos: [&self.pos[0], &self.pos[1], &self.pos[2]],
+            half: &self.half,
+            x_ref: &self.x_ref,
+            start: &self.list.start,
+            nbr: &self.list.j,
+        };
+        let mut out = Vec::new();
+        for i in 0..self.len() {
+            let s = self.list.start[i] as usize;
+            for (e, &j) in self.list.row(i).iter().enumerate() {
+                let mut xi = self.list.hist[s + e];
+                if let Some((f, _t, _d)) = ctx.pair(i, j as usize, &mut xi) {
+                    out.push((i, j as usize, f));
+                }
+            }
+        }
+        out
+    }
+
+    /// Writes one frame as LAMMPS text dump (`ITEM: TIMESTEP`, `NUMBER OF ATOMS`,
+    /// `BOX BOUNDS ff ff ff` = the walls at time(), `ATOMS id type x y z vx vy vz radius`),
+    /// SI units, shortest round-trip precision; ids are 1-based, type 1.
+    pub fn write_lammps_dump(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
+        crate::dump::write_frame(
+            w,
+            self.step,
+            self.walls(),
+            [&self.pos[0], &self.pos[1], &self.pos[2]],
+            [&self.vel[0], &self.vel[1], &self.vel[2]],
+            &self.radius,
+        )
+    }
+}
+
+/// A current overlap, from [`World::for_each_overlap`].
+#[derive(Debug, Clone, Copy)]
+pub struct Overlap {
+    /// Bead index.
+    pub i: usize,
+    /// Other bead (pairs, i < j).
+    pub j: Option<usize>,
+    /// Wall index in [`WALL_NAMES`] order.
+    pub wall: Option<usize>,
+    /// Overlap δ (m).
+    pub delta: f64,
+}
+
+/// Read-only context of the force pass.
+struct ForceCtx<'a> {
+    k: Kernel,
+    step: u64,
+    walls: WallState,
+    initial: bool,
+    pos: [&'a [f64]; 3],
+    half: &'a [[f64; 6]],
+    x_ref: &'a [[f64; 3]],
+    start: &'a [u32],
+    nbr: &'a [u32],
+}
+
+impl ForceCtx<'_> {
+    /// Pair (i, j) evaluated with a = min(i, j) as body a: returns (force on i,
+    /// torque on i, overlap), or None (and clears the history) when not touching.
+    #[inline(always)]
+    fn pair(&self, i: usize, j: usize, xi: &mut [f64; 3]) -> Option<([f64; 3], [f64; 3], f64)> {
+        let k = &self.k;
+        let (a, b) = if i < j { (i, j) } else { (j, i) };
+        let [x, y, z] = self.pos;
+        let dx = x[b] - x[a];
+        let dy = y[b] - y[a];
+        let dz = z[b] - z[a];
+        let r2 = dx * dx + dy * dy + dz * dz;
+        let d = 2.0 * k.r;
+        if r2 >= d * d {
+            if *xi != [0.0; 3] {
+                *xi = [0.0; 3];
+            }
+            return None;
+        }
+        Some(self.pair_contact(i, a, b, [dx, dy, dz], r2, xi))
+    }
+
+    #[inline(never)]
+    fn pair_contact(
+        &self,
+        i: usize,
+        a: usize,
+        b: usize,
+        dv: [f64; 3],
+        r2: f64,
+        xi: &mut [f64; 3],
+    ) -> ([f64; 3], [f64; 3], f64) {
+        let k = &self.k;
+        let rr = r2.sqrt();
+        let delta = 2.0 * k.r - rr;
+        let inv = 1.0 / rr;
+        let n = [dv[0] * inv, dv[1] * inv, dv[2] * inv];
+        let ha = &self.half[a];
+        let hb = &self.half[b];
+        let ws = [
+            k.r * ha[3] + k.r * hb[3],
+            k.r * ha[4] + k.r * hb[4],
+            k.r * ha[5] + k.r * hb[5],
+        ];
+        let rot = cross(ws, n);
+        let v_rel = [
+            ha[0] - hb[0] + rot[0],
+            ha[1] - hb[1] + rot[1],
+            ha[2] - hb[2] + rot[2],
+        ];
+        let out = k.law.force(&k.pp, delta, n, v_rel, xi, k.dt);
+        let torque = cross([k.r * n[0], k.r * n[1], k.r * n[2]], out.f_t);
+        let f = if i == a {
+            out.force
+        } else {
+            [-out.force[0], -out.force[1], -out.force[2]]
+        };
+        (f, torque, delta)
+    }
+
+    /// Contact of bead i with wall `wi` at distance `dist` < R from it.
+    #[inline(never)]
+    fn wall_contact(
+        &self,
+        i: usize,
+        wi: usize,
+        dist: f64,
+        xi: &mut [f64; 3],
+    ) -> ([f64; 3], [f64; 3], f64) {
+        let k = &self.k;
+        let w = &self.walls;
+        let h = &self.half[i];
+        let axis = wi / 2;
+        let delta = k.r - dist;
+        let mut n = [0.0; 3];
+        n[axis] = if wi.is_multiple_of(2) { -1.0 } else { 1.0 };
+        let mut vw = [0.0; 3];
+        if wi == 0 {
+            vw[0] = w.v_lo;
+        } else if wi == 1 {
+            vw[0] = w.v_hi;
+        }
+        let rot = cross([k.r * h[3], k.r * h[4], k.r * h[5]], n);
+        let v_rel = [
+            h[0] - vw[0] + rot[0],
+            h[1] - vw[1] + rot[1],
+            h[2] - vw[2] + rot[2],
+        ];
+        let out = k.law.force(&k.pw, delta, n, v_rel, xi, k.dt);
+        let tq = cross([k.r * n[0], k.r * n[1], k.r * n[2]], out.f_t);
+        (out.force, tq, delta)
+    }
+
+    /// The first problem of bead i, if any (cold path: re-derives what the hot loop flagged).
+    #[cold]
+    fn diagnose(
+        &self,
+        i: usize,
+        f: &[f64; 6],
+        v: &[f64; 6],
+        max_pair: (f64, usize),
+    ) -> Option<StepError> {
+        let k = &self.k;
+        let p = [self.pos[0][i], self.pos[1][i], self.pos[2][i]];
+        let step = self.step;
+        if !p.iter().all(|c| c.is_finite()) {
+            return Some(StepError::NotFinite {
+                step,
+                particle: i,
+                quantity: "position",
+            });
+        }
+        for wi in 0..6usize {
+            let axis = wi / 2;
+            let dist = if wi.is_multiple_of(2) {
+                p[axis] - self.walls.pos[wi]
+            } else {
+                self.walls.pos[wi] - p[axis]
+            };
+            if dist < 0.0 {
+                return Some(StepError::OutsideCell {
+                    step,
+                    particle: i,
+                    x: p[0],
+                    y: p[1],
+                    z: p[2],
+                });
+            }
+            if k.r - dist > k.max_overlap {
+                return Some(StepError::Overlap {
+                    step,
+                    particle: i,
+                    other: WALL_NAMES[wi].to_string(),
+                    overlap: k.r - dist,
+                    limit: k.max_overlap,
+                });
+            }
+        }
+        if max_pair.0 > k.max_overlap {
+            return Some(StepError::Overlap {
+                step,
+                particle: i,
+                other: format!("particle {}", max_pair.1),
+                overlap: max_pair.0,
+                limit: k.max_overlap,
+            });
+        }
+        if !f.iter().all(|c| c.is_finite()) {
+            return Some(StepError::NotFinite {
+                step,
+                particle: i,
+                quantity: "force",
+            });
+        }
+        if !v.iter().all(|c| c.is_finite()) {
+            return Some(StepError::NotFinite {
+                step,
+                particle: i,
+                quantity: "velocity",
+            });
+        }
+        None
+    }
+
+    fn run_block(&self, b: ForceBlock) -> BlockOut {
+        let k = &self.k;
+        let w = &self.walls;
+        let mut error: Option<StepError> = None;
+        let mut max_disp2 = 0.0f64;
+        let [bvx, bvy, bvz, bwx, bwy, bwz] = b.vel;
+        let [nx, ny, nz] = b.pos_next;
+        let hv = 0.5 * k.dt * k.inv_m;
+        let hw = 0.5 * k.dt * k.inv_i;
+        let g = [
+            k.mass * k.gravity[0],
+            k.mass * k.gravity[1],
+            k.mass * k.gravity[2],
+        ];
+        for l in 0..b.wall_touch.len() {
+            let i = b.first + l;
+            let p = [self.pos[0][i], self.pos[1][i], self.pos[2][i]];
+            let mut f = [g[0], g[1], g[2], 0.0, 0.0, 0.0];
+            let mut max_pair = (0.0f64, usize::MAX);
+            let (s, e) = (self.start[i] as usize, self.start[i + 1] as usize);
+            for q in s..e {
+                let j = self.nbr[q] as usize;
+                let xi = &mut b.hist[q - b.hist_base];
+                if let Some((fp, tp, delta)) = self.pair(i, j, xi) {
+                    for c in 0..3 {
+                        f[c] += fp[c];
+                        f[3 + c] += tp[c];
+                    }
+                    if delta > max_pair.0 {
+                        max_pair = (delta, j);
+                    }
+                }
+            }
+            // The six walls: lo walls (even index) push +axis, hi walls push −axis.
+            let mut max_wall = f64::NEG_INFINITY;
+            let mut touch = 0u8;
+            for wi in 0..6usize {
+                let axis = wi / 2;
+                let dist = if wi.is_multiple_of(2) {
+                    p[axis] - w.pos[wi]
+                } else {
+                    w.pos[wi] - p[axis]
+                };
+                if dist < k.r {
+                    touch |= 1 << wi;
+                    let (fw, tw, delta) = self.wall_contact(i, wi, dist, &mut b.wall_hist[l][wi]);
+                    for c in 0..3 {
+                        f[c] += fw[c];
+                        f[3 + c] += tw[c];
+                    }
+                    max_wall = max_wall.max(delta);
+                }
+            }
+            let gone = b.wall_touch[l] & !touch;
+            if gone != 0 {
+                for wi in 0..6usize {
+                    if gone & (1 << wi) != 0 {
+                        b.wall_hist[l][wi] = [0.0; 3];
+                    }
+                }
+            }
+            b.wall_touch[l] = touch;
+            let h = &self.half[i];
+            let v: [f64; 6] = if self.initial {
+                [bvx[l], bvy[l], bvz[l], bwx[l], bwy[l], bwz[l]]
+            } else {
+                [
+                    h[0] + hv * f[0],
+                    h[1] + hv * f[1],
+                    h[2] + hv * f[2],
+                    h[3] + hw * f[3],
+                    h[4] + hw * f[4],
+                    h[5] + hw * f[5],
+                ]
+            };
+            bvx[l] = v[0];
+            bvy[l] = v[1];
+            bvz[l] = v[2];
+            bwx[l] = v[3];
+            bwy[l] = v[4];
+            bwz[l] = v[5];
+            let hn = [
+                v[0] + hv * f[0],
+                v[1] + hv * f[1],
+                v[2] + hv * f[2],
+                v[3] + hw * f[3],
+                v[4] + hw * f[4],
+                v[5] + hw * f[5],
+            ];
+            b.half_next[l] = hn;
+            let q = [
+                p[0] + k.dt * hn[0],
+                p[1] + k.dt * hn[1],
+                p[2] + k.dt * hn[2],
+            ];
+            nx[l] = q[0];
+            ny[l] = q[1];
+            nz[l] = q[2];
+            let r0 = &self.x_ref[i];
+            let (dx, dy, dz) = (q[0] - r0[0], q[1] - r0[1], q[2] - r0[2]);
+            let d2 = dx * dx + dy * dy + dz * dz;
+            // A NaN displacement forces a rebuild (and is reported at the next step).
+            max_disp2 = if d2 <= max_disp2 {
+                max_disp2
+            } else if d2.is_nan() {
+                f64::INFINITY
+            } else {
+                d2
+            };
+            let suspicious = max_wall > k.max_overlap
+                || max_pair.0 > k.max_overlap
+                || !(p[0] + p[1] + p[2]).is_finite()
+                || !(v[0] + v[1] + v[2] + v[3] + v[4] + v[5]).is_finite();
+            if suspicious && error.is_none() {
+                error = self.diagnose(i, &f, &v, max_pair);
+            }
+        }
+        BlockOut { max_disp2, error }
+    }
+}
