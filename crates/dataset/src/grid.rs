@@ -60,6 +60,8 @@ pub const CELL_LYZ_M: f64 = 30.0e-3;
 pub const MAX_FILL_FRACTION: f64 = 0.30;
 /// Largest phase shift θ/π accepted (θ ∈ [0, 2π]).
 pub const MAX_PHASE_SHIFT_PI: f64 = 2.0;
+/// Fewest analysed frames per period a run accepts (two phases at least).
+pub const MIN_FRAMES_PER_PERIOD: u32 = 2;
 /// Bits reserved for the replica number in the seed derivation (see [`point_seed`]).
 pub const REPLICA_BITS: u32 = 16;
 /// Relative tolerance when a range's `stop` or a replica value is matched to a grid value.
@@ -625,8 +627,12 @@ fn validate_values(
             p.periods, p.transient
         ));
     }
-    if p.frames_per_period == 0 {
-        return Err("protocol.frames_per_period = 0: give at least 1 (reference: 60)".into());
+    if p.frames_per_period < MIN_FRAMES_PER_PERIOD {
+        return Err(format!(
+            "protocol.frames_per_period = {}: give at least {MIN_FRAMES_PER_PERIOD} phases \
+             per period (reference: 60)",
+            p.frames_per_period
+        ));
     }
     if p.caging_every == 0 {
         return Err("protocol.caging_every = 0: give at least 1 (1 = every period)".into());

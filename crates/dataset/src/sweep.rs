@@ -78,6 +78,13 @@ pub struct RunOptions {
     pub threads: usize,
 }
 
+impl RunOptions {
+    /// Threads each point gets: `max(1, threads / jobs)`.
+    pub fn threads_per_job(&self) -> usize {
+        (self.threads / self.jobs.max(1)).max(1)
+    }
+}
+
 impl Default for RunOptions {
     fn default() -> Self {
         Self {
@@ -90,6 +97,8 @@ impl Default for RunOptions {
 /// What happened to a point, reported as it happens (from worker threads).
 #[derive(Clone, Debug)]
 pub enum PointEvent<'a> {
+    /// Before any point starts: how many will run and how many were already done.
+    Planned { to_run: usize, already_done: usize },
     /// A point started.
     Started { index: usize },
     /// A point finished and was written.
@@ -162,7 +171,11 @@ pub fn run(
         to_run: todo.len(),
         ..RunSummary::default()
     });
-    let threads_per_job = (options.threads / options.jobs).max(1);
+    on_event(PointEvent::Planned {
+        to_run: todo.len(),
+        already_done: selected - todo.len(),
+    });
+    let threads_per_job = options.threads_per_job();
     let next = AtomicUsize::new(0);
     let fatal: Mutex<Option<SweepError>> = Mutex::new(None);
     let workers = options.jobs.min(todo.len());
