@@ -196,11 +196,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8], overwrite: bool) -> Result<(), Sw
     Ok(())
 }
 
-/// Removes the leftover temp files of point `index` (call only while holding its lock).
+/// Removes the leftover temp files of point `index`, its lock's included (call only
+/// while holding its lock).
 pub fn remove_temp_files(dir: &Path, index: usize) {
+    // A killed run may leave the temp file of a lock too: a process racing for
+    // the lock right now gets `NotFound` from its link and backs off (see `try_lock`).
     let prefixes = [
         format!(".{index:05}.json."),
         format!(".{index:05}.error.json."),
+        format!(".{index:05}.lock."),
     ];
     if let Ok(entries) = std::fs::read_dir(points_dir(dir)) {
         for entry in entries.flatten() {
@@ -276,6 +280,10 @@ pub fn try_lock(dir: &Path, index: usize) -> Result<Option<PointLock>, SweepErro
                     }
                     LockState::Free => {}
                 }
+            }
+            // Our temp file was removed by the lock's holder cleaning up: it is taken.
+            Err(SweepError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(None);
             }
             Err(e) => return Err(e),
         }
