@@ -1,10 +1,650 @@
-//! `granclust analyze` (work in progress: not yet implemented).
+//! `granclust analyze`: the clustering criteria (SPEC §2) of a LAMMPS/LIGGGHTS text dump —
+//! one file or a glob of per-step files — with the walls from each frame's time and the piston
+//! law `x_hi = +Lx/2 + A sin(2πFt)`, `x_lo = −Lx/2 + A sin(2πFt + θ)`.
+//!
+//! A frame's time is `TIMESTEP × --timestep` (or the dump's `ITEM: TIME` without `--timestep`).
+//! Its index on the frame grid is `n = round(t F frames)`, which must lie within
+//! `--phase-tolerance` frame intervals of `t F frames` (default 0.05: 56 µs at 15 Hz × 60);
+//! phase = `n mod frames`, period = `floor(n / frames) − transient` (frames of negative periods
+//! are skipped). Rounding `n` first, rather than `floor(t F)`, keeps a frame a hair before a
+//! period boundary in the period it belongs to.
 
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-#[derive(clap::Args, Debug)]
-pub struct Args {}
+use granclust_analysis::dump::{self, DumpFrame};
+use granclust_analysis::{
+    Criteria, CriteriaAccumulator, CriteriaConfig, Frame, State, Walls, is_caged,
+    local_packing_fractions, voronoi_volumes,
+};
+use serde::Serialize;
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("granclust analyze is not implemented yet")
+use crate::error::bad_input;
+
+/// Millimetres per metre.
+const MM: f64 = 1e-3;
+
+/// The dump formats `analyze` reads.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Format {
+    /// LAMMPS / LIGGGHTS text dump (`dump custom`, also `granclust simulate --dump`).
+    LammpsDump,
+}
+
+#[derive(clap::Args, Debug, Clone, Serialize)]
+pub struct Args {
+    /// Dump file, or a glob of per-step files (quote it: 'run.dump.*'), sorted by step number.
+    pub file: String,
+    /// Input format.
+    #[arg(long, value_enum, default_value = "lammps-dump")]
+    pub format: Format,
+    /// Piston amplitude A (mm).
+    #[arg(long)]
+    pub amplitude_mm: f64,
+    /// Phase shift θ of the left piston, in units of π (0 = in phase, 1 = anti-phase).
+    #[arg(long)]
+    pub phase_pi: f64,
+    /// Excitation frequency F (Hz).
+    #[arg(long, default_value_t = 15.0)]
+    pub frequency_hz: f64,
+    /// Frames (phases) per excitation period.
+    #[arg(long, default_value_t = 60)]
+    pub frames_per_period: usize,
+    /// Periods at the start of the dump's time axis to skip as transient.
+    #[arg(long, default_value_t = 0)]
+    pub transient_periods: usize,
+    /// Integration time step (s): a frame's time is TIMESTEP × this. Without it, the dump's
+    /// `ITEM: TIME` is used.
+    #[arg(long)]
+    pub timestep: Option<f64>,
+    /// Bead radius (mm) when the dump has no radius/diameter column (LIGGGHTS `id x y z vx vy vz`).
+    #[arg(long, alias = "radius", default_value_t = 0.5)]
+    pub radius_mm: f64,
+    /// Length unit of the dump, in m (1 for SI dumps: LIGGGHTS `units si`, `granclust simulate`).
+    #[arg(long, default_value_t = 1.0)]
+    pub length_unit_m: f64,
+    /// Piston distance at rest Lx (mm).
+    #[arg(long, default_value_t = 40.0)]
+    pub cell_x_mm: f64,
+    /// Cell width along y (mm): walls at ±Ly/2.
+    #[arg(long, default_value_t = 30.0)]
+    pub cell_y_mm: f64,
+    /// Cell width along z (mm): walls at ±Lz/2.
+    #[arg(long, default_value_t = 30.0)]
+    pub cell_z_mm: f64,
+    /// Slices k of the packing profile (≥ 2).
+    #[arg(long, default_value_t = 40)]
+    pub slices: usize,
+    /// KS significance α, in (0, 1).
+    #[arg(long, default_value_t = 0.05)]
+    pub alpha: f64,
+    /// Tcaged: caged when bead volume / Voronoi cell volume exceeds it.
+    #[arg(long, default_value_t = 0.285)]
+    pub caged_threshold: f64,
+    /// Cluster under the caging criterion when φcaged exceeds this.
+    #[arg(long, default_value_t = 0.05)]
+    pub phi_caged_threshold: f64,
+    /// Voronoi (caging) on every m-th analysed period only (1 = every period).
+    #[arg(long, default_value_t = 1)]
+    pub caging_every: usize,
+    /// Largest allowed distance of a frame's time from the frame grid, in frame intervals.
+    #[arg(long, default_value_t = 0.05)]
+    pub phase_tolerance: f64,
+    /// Write, for the last analysed frame, each bead's id, Voronoi cell volume (m³), local
+    /// packing fraction and caged flag to this CSV file.
+    #[arg(long)]
+    pub per_particle: Option<PathBuf>,
+    /// Write the criteria, the inputs and the granclust version to this JSON file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// What `--out` writes: the criteria (top-level keys as in run.json), the inputs, the options.
+#[derive(Serialize)]
+struct Record<'a> {
+    granclust_version: &'static str,
+    input: &'a Args,
+    /// The dump files read, in order.
+    files: Vec<String>,
+    frames_read: usize,
+    frames_skipped_transient: usize,
+    beads: usize,
+    config: &'a CriteriaConfig,
+    #[serde(flatten)]
+    criteria: &'a Criteria,
+}
+
+/// The last analysed frame, kept for `--per-particle`.
+struct Last {
+    dump: DumpFrame,
+    time: f64,
+    walls: Walls,
+    radius: Vec<f64>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let cfg = check_args(&args)?;
+    let files = dump::dump_files(&args.file).map_err(bad_input)?;
+    let cell = [
+        args.cell_x_mm * MM,
+        args.cell_y_mm * MM,
+        args.cell_z_mm * MM,
+    ];
+    let (amplitude, theta) = (args.amplitude_mm * MM, args.phase_pi * std::f64::consts::PI);
+    let frames = args.frames_per_period;
+    let mut acc = CriteriaAccumulator::new(cfg.clone()).map_err(bad_input)?;
+    let (mut read, mut skipped, mut previous) = (0usize, 0usize, None::<f64>);
+    let mut last: Option<Last> = None;
+    for item in dump::open(&args.file).map_err(bad_input)? {
+        let mut d = item.map_err(bad_input)?;
+        read += 1;
+        let here = format!(
+            "{}: frame {} (TIMESTEP {})",
+            d.file, d.index_in_file, d.timestep
+        );
+        let t = match (args.timestep, d.time) {
+            (Some(dt), _) => d.timestep as f64 * dt,
+            (None, Some(t)) => t,
+            (None, None) => {
+                return Err(bad_input(format!(
+                    "{here}: the dump has no ITEM: TIME, so the frame's time is unknown: give --timestep SECONDS \
+                     (the integration time step; t = TIMESTEP × timestep)"
+                )));
+            }
+        };
+        if let Some(p) = previous
+            && t.partial_cmp(&p) != Some(std::cmp::Ordering::Greater)
+        {
+            return Err(bad_input(format!(
+                "{here}: non-monotonic time: t = {t} s does not come after the previous frame's t = {p} s \
+                 (frames must be in increasing time; for a glob, files are sorted by the last number in their name)"
+            )));
+        }
+        previous = Some(t);
+        let u = t * args.frequency_hz * frames as f64;
+        let n = u.round();
+        if (u - n).abs() > args.phase_tolerance {
+            return Err(bad_input(format!(
+                "{here}: t = {t} s is {:.4} frame intervals away from the frame grid (allowed: {}); frames must be \
+                 taken every 1/(F × frames) = {:.6e} s: check --frequency-hz, --frames-per-period and --timestep, \
+                 or raise --phase-tolerance",
+                (u - n).abs(),
+                args.phase_tolerance,
+                1.0 / (args.frequency_hz * frames as f64)
+            )));
+        }
+        let n = n as i64;
+        let period = n.div_euclid(frames as i64) - args.transient_periods as i64;
+        let phase = n.rem_euclid(frames as i64) as usize;
+        if period < 0 {
+            skipped += 1;
+            continue;
+        }
+        scale_lengths(&mut d, args.length_unit_m);
+        let radius = match &d.radius {
+            Some(r) => r.clone(),
+            None => vec![args.radius_mm * MM; d.len()],
+        };
+        let walls = Walls::piston_law(t, cell, amplitude, args.frequency_hz, theta);
+        let frame = Frame {
+            time: t,
+            x: &d.x,
+            y: &d.y,
+            z: &d.z,
+            radius: &radius,
+            walls,
+        };
+        acc.add_frame(period as usize, phase, &frame).map_err(|e| {
+            bad_input(format!(
+                "{here}, t = {t} s, period {period}, phase {phase}: {e}"
+            ))
+        })?;
+        last = Some(Last {
+            dump: d,
+            time: t,
+            walls,
+            radius,
+        });
+    }
+    let Some(last) = last else {
+        return Err(bad_input(format!(
+            "{}: no frame to analyse ({read} frames read, {skipped} in the {} transient periods)",
+            args.file, args.transient_periods
+        )));
+    };
+    let criteria = acc.finish().map_err(|e| {
+        bad_input(format!(
+            "{}: {e} ({read} frames read, {skipped} skipped as transient, {} analysed)",
+            args.file,
+            acc.frames()
+        ))
+    })?;
+    print_summary(&args, &criteria, last.dump.len());
+    if let Some(path) = &args.per_particle {
+        write_per_particle(path, &last, args.caged_threshold)?;
+    }
+    if let Some(path) = &args.out {
+        let record = Record {
+            granclust_version: env!("CARGO_PKG_VERSION"),
+            input: &args,
+            files: files.iter().map(|p| p.display().to_string()).collect(),
+            frames_read: read,
+            frames_skipped_transient: skipped,
+            beads: last.dump.len(),
+            config: &cfg,
+            criteria: &criteria,
+        };
+        let mut text = serde_json::to_string_pretty(&record)?;
+        text.push('\n');
+        write_atomically(path, text.as_bytes())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Checks the options and builds the criteria configuration.
+fn check_args(args: &Args) -> anyhow::Result<CriteriaConfig> {
+    let positive = |name: &str, v: f64, hint: &str| -> anyhow::Result<()> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(bad_input(format!(
+                "--{name} = {v}: need a finite value > 0 ({hint})"
+            )))
+        }
+    };
+    positive("frequency-hz", args.frequency_hz, "VIP-Gran: 15")?;
+    positive("radius-mm", args.radius_mm, "VIP-Gran beads: 0.5")?;
+    positive(
+        "length-unit-m",
+        args.length_unit_m,
+        "1 for SI dumps, 0.001 for mm",
+    )?;
+    positive("cell-x-mm", args.cell_x_mm, "VIP-Gran: 40")?;
+    positive("cell-y-mm", args.cell_y_mm, "VIP-Gran: 30")?;
+    positive("cell-z-mm", args.cell_z_mm, "VIP-Gran: 30")?;
+    if let Some(dt) = args.timestep {
+        positive("timestep", dt, "the integration time step in s")?;
+    }
+    if !(args.amplitude_mm.is_finite()
+        && args.amplitude_mm >= 0.0
+        && 2.0 * args.amplitude_mm < args.cell_x_mm)
+    {
+        return Err(bad_input(format!(
+            "--amplitude-mm = {}: need 0 <= A < Lx/2 = {} mm (the study: 2 ... 5)",
+            args.amplitude_mm,
+            0.5 * args.cell_x_mm
+        )));
+    }
+    if !args.phase_pi.is_finite() {
+        return Err(bad_input(format!(
+            "--phase-pi = {}: need a finite number (0 ... 1)",
+            args.phase_pi
+        )));
+    }
+    if args.frames_per_period < 1 {
+        return Err(bad_input(
+            "--frames-per-period = 0: need at least 1 (reference: 60)",
+        ));
+    }
+    if !(args.phase_tolerance > 0.0 && args.phase_tolerance < 0.5) {
+        return Err(bad_input(format!(
+            "--phase-tolerance = {}: need 0 < tolerance < 0.5 frame intervals (default 0.05)",
+            args.phase_tolerance
+        )));
+    }
+    let cfg = CriteriaConfig {
+        slices: args.slices,
+        alpha: args.alpha,
+        phases: args.frames_per_period,
+        fixed_window: (-0.5 * args.cell_x_mm * MM, 0.5 * args.cell_x_mm * MM),
+        caged_threshold: args.caged_threshold,
+        phi_caged_threshold: args.phi_caged_threshold,
+        caging_every: args.caging_every,
+    };
+    cfg.validate().map_err(|e| bad_input(format!("{e} (options --slices, --alpha, --caged-threshold, --phi-caged-threshold, --caging-every)")))?;
+    Ok(cfg)
+}
+
+/// Converts the dump's lengths to metres.
+fn scale_lengths(d: &mut DumpFrame, unit: f64) {
+    if unit == 1.0 {
+        return;
+    }
+    for v in d.x.iter_mut().chain(d.y.iter_mut()).chain(d.z.iter_mut()) {
+        *v *= unit;
+    }
+    if let Some(r) = d.radius.as_mut() {
+        r.iter_mut().for_each(|v| *v *= unit);
+    }
+}
+
+fn print_summary(args: &Args, c: &Criteria, beads: usize) {
+    let pi = std::f64::consts::PI;
+    println!(
+        "{}: {} beads, {} frames ({} with Voronoi), A = {} mm, θ = {}π, F = {} Hz",
+        args.file,
+        beads,
+        c.frames,
+        c.voronoi_frames,
+        args.amplitude_mm,
+        args.phase_pi,
+        args.frequency_hz
+    );
+    println!(
+        "delta_min       = {:+.6}  at ψ = {:.4} rad ({:.4}π)   state (KS):     {}",
+        c.delta_min,
+        c.delta_min_phase,
+        c.delta_min_phase / pi,
+        c.state_ks
+    );
+    println!(
+        "delta_min_fixed = {:+.6}  at ψ = {:.4} rad ({:.4}π)   state (KS, fixed window): {}",
+        c.delta_min_fixed,
+        c.delta_min_fixed_phase,
+        c.delta_min_fixed_phase / pi,
+        if c.delta_min_fixed < 0.0 {
+            State::Cluster
+        } else {
+            State::Gas
+        }
+    );
+    println!(
+        "phi_caged       = {:.6}   at ψ = {:.4} rad ({:.4}π)   state (caging): {}",
+        c.phi_caged,
+        c.phi_caged_phase,
+        c.phi_caged_phase / pi,
+        c.state_caging
+    );
+}
+
+/// `id,voronoi_volume_m3,local_packing_fraction,caged` for each bead of the last frame.
+fn write_per_particle(path: &Path, last: &Last, threshold: f64) -> anyhow::Result<()> {
+    let d = &last.dump;
+    let frame = Frame {
+        time: last.time,
+        x: &d.x,
+        y: &d.y,
+        z: &d.z,
+        radius: &last.radius,
+        walls: last.walls,
+    };
+    let volumes = voronoi_volumes(&frame).map_err(|e| {
+        bad_input(format!(
+            "{}: frame {} (TIMESTEP {}): {e}",
+            d.file, d.index_in_file, d.timestep
+        ))
+    })?;
+    let phi = local_packing_fractions(&frame, &volumes);
+    let mut text = String::from("id,voronoi_volume_m3,local_packing_fraction,caged\n");
+    for i in 0..d.len() {
+        let caged = is_caged(last.radius[i], volumes[i], threshold);
+        writeln!(
+            text,
+            "{},{:e},{},{}",
+            d.id[i],
+            volumes[i],
+            phi[i],
+            u8::from(caged)
+        )?;
+    }
+    write_atomically(path, text.as_bytes())
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`: a reader never
+/// sees a half-written file.
+fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        bad_input(format!(
+            "cannot write {}: {e} (does the folder exist and is it writable?)",
+            path.display()
+        ))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::BadInput;
+
+    const F: f64 = 15.0;
+    const DT: f64 = 1e-6;
+
+    fn args(file: &Path, out: Option<PathBuf>) -> Args {
+        Args {
+            file: file.display().to_string(),
+            format: Format::LammpsDump,
+            amplitude_mm: 4.0,
+            phase_pi: 1.0,
+            frequency_hz: F,
+            frames_per_period: 3,
+            transient_periods: 1,
+            timestep: Some(DT),
+            radius_mm: 0.5,
+            length_unit_m: 1.0,
+            cell_x_mm: 40.0,
+            cell_y_mm: 30.0,
+            cell_z_mm: 30.0,
+            slices: 40,
+            alpha: 0.05,
+            caged_threshold: 0.285,
+            phi_caged_threshold: 0.05,
+            caging_every: 1,
+            phase_tolerance: 0.05,
+            per_particle: None,
+            out,
+        }
+    }
+
+    /// Beads on a jittered grid inside the narrowest gap (|x| < 11 mm for A = 4 mm, θ = π).
+    fn beads(seed: u64, n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut s = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut draw = |half: f64| {
+            (0..n)
+                .map(|_| (2.0 * next() - 1.0) * half)
+                .collect::<Vec<f64>>()
+        };
+        let x = draw(0.011);
+        let y = draw(0.0145);
+        let z = draw(0.0145);
+        (x, y, z)
+    }
+
+    /// A LIGGGHTS-style dump (`id x y z vx vy vz`, no radius) of 3 periods × 3 frames, and the
+    /// criteria computed directly from the same frames (periods 1 and 2; period 0 is transient).
+    fn dump_and_direct(n: usize) -> (String, Criteria) {
+        let a = args(Path::new("unused"), None);
+        let cfg = check_args(&a).unwrap();
+        let mut acc = CriteriaAccumulator::new(cfg).unwrap();
+        let mut text = String::new();
+        for k in 0..9u64 {
+            let step = (k as f64 / (F * 3.0 * DT)).round() as u64;
+            let t = step as f64 * DT;
+            let (x, y, z) = beads(k, n);
+            write!(text, "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS ff ff ff\n-0.0265 0.0265\n-0.016 0.016\n-0.016 0.016\nITEM: ATOMS id x y z vx vy vz\n").unwrap();
+            for i in 0..n {
+                writeln!(text, "{} {:?} {:?} {:?} 0 0 0", i + 1, x[i], y[i], z[i]).unwrap();
+            }
+            if k >= 3 {
+                let w = Walls::piston_law(t, [0.04, 0.03, 0.03], 0.004, F, std::f64::consts::PI);
+                let r = vec![5e-4; n];
+                let f = Frame {
+                    time: t,
+                    x: &x,
+                    y: &y,
+                    z: &z,
+                    radius: &r,
+                    walls: w,
+                };
+                acc.add_frame(k as usize / 3 - 1, k as usize % 3, &f)
+                    .unwrap();
+            }
+        }
+        (text, acc.finish().unwrap())
+    }
+
+    /// Every criteria key of `json` holds exactly the text `direct` serialises to. (serde_json's
+    /// default float parser may be 1 ulp off, so compare what was written, parsed the same way,
+    /// rather than parsed floats against computed ones.)
+    fn assert_same_criteria(json: &serde_json::Value, direct: &Criteria) {
+        let want: serde_json::Value =
+            serde_json::from_str(&serde_json::to_string(direct).unwrap()).unwrap();
+        for (key, value) in want.as_object().unwrap() {
+            assert_eq!(&json[key], value, "{key}");
+        }
+    }
+
+    fn is_bad_input(e: &anyhow::Error) -> bool {
+        e.downcast_ref::<BadInput>().is_some()
+    }
+
+    #[test]
+    fn analyze_of_a_handmade_dump_gives_the_direct_criteria() {
+        let dir = tempfile::tempdir().unwrap();
+        let (text, direct) = dump_and_direct(400);
+        let file = dir.path().join("run.dump");
+        std::fs::write(&file, text).unwrap();
+        let out = dir.path().join("result.json");
+        let csv = dir.path().join("beads.csv");
+        let mut a = args(&file, Some(out.clone()));
+        a.per_particle = Some(csv.clone());
+        assert_eq!(run(a).unwrap(), ExitCode::SUCCESS);
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        assert_same_criteria(&json, &direct);
+        assert_eq!(json["frames_read"], 9);
+        assert_eq!(json["frames_skipped_transient"], 3);
+        assert_eq!(json["input"]["amplitude_mm"], 4.0);
+        assert_eq!(json["granclust_version"], env!("CARGO_PKG_VERSION"));
+        let rows = std::fs::read_to_string(&csv).unwrap();
+        assert_eq!(rows.lines().count(), 401);
+        assert!(rows.starts_with("id,voronoi_volume_m3,local_packing_fraction,caged\n1,"));
+    }
+
+    #[test]
+    fn per_step_files_through_a_glob_give_the_same_criteria() {
+        let dir = tempfile::tempdir().unwrap();
+        let (text, direct) = dump_and_direct(200);
+        for chunk in text.split("ITEM: TIMESTEP\n").filter(|c| !c.is_empty()) {
+            let step: u64 = chunk.lines().next().unwrap().parse().unwrap();
+            std::fs::write(
+                dir.path().join(format!("vip.dump.{step}")),
+                format!("ITEM: TIMESTEP\n{chunk}"),
+            )
+            .unwrap();
+        }
+        let out = dir.path().join("r.json");
+        run(args(&dir.path().join("vip.dump.*"), Some(out.clone()))).unwrap();
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        assert_same_criteria(&json, &direct);
+    }
+
+    #[test]
+    fn bad_input_names_the_file_the_frame_and_the_value() {
+        let dir = tempfile::tempdir().unwrap();
+        let (text, _) = dump_and_direct(50);
+        let file = dir.path().join("d.dump");
+        // Missing file.
+        let e = run(args(&dir.path().join("nope.dump"), None)).unwrap_err();
+        assert!(
+            is_bad_input(&e) && e.to_string().contains("nope.dump"),
+            "{e}"
+        );
+        // Truncated.
+        std::fs::write(&file, &text[..text.len() - 40]).unwrap();
+        let e = run(args(&file, None)).unwrap_err();
+        assert!(
+            is_bad_input(&e)
+                && e.to_string().contains("truncated")
+                && e.to_string().contains("d.dump"),
+            "{e}"
+        );
+        // A bead outside the walls: x = 30 mm in frame 5.
+        let mut bad = String::new();
+        for (i, f) in text
+            .split("ITEM: TIMESTEP\n")
+            .filter(|c| !c.is_empty())
+            .enumerate()
+        {
+            bad.push_str("ITEM: TIMESTEP\n");
+            bad.push_str(&if i == 5 {
+                first_atom_at_30_mm(f)
+            } else {
+                f.to_string()
+            });
+        }
+        std::fs::write(&file, &bad).unwrap();
+        let e = run(args(&file, None)).unwrap_err().to_string();
+        assert!(
+            e.contains("frame 5") && e.contains("outside the walls") && e.contains("0.03"),
+            "{e}"
+        );
+        // Non-monotonic time: the same dump twice in one file.
+        std::fs::write(&file, format!("{text}{text}")).unwrap();
+        let e = run(args(&file, None)).unwrap_err();
+        assert!(
+            is_bad_input(&e) && e.to_string().contains("non-monotonic"),
+            "{e}"
+        );
+        // k < 2 and α outside (0, 1).
+        std::fs::write(&file, &text).unwrap();
+        for (k, alpha, what) in [(1, 0.05, "slices"), (40, 1.0, "alpha"), (40, -0.1, "alpha")] {
+            let mut a = args(&file, None);
+            (a.slices, a.alpha) = (k, alpha);
+            let e = run(a).unwrap_err();
+            assert!(is_bad_input(&e) && e.to_string().contains(what), "{e}");
+        }
+        // Frames off the grid.
+        let mut a = args(&file, None);
+        a.timestep = Some(DT * 1.01);
+        let e = run(a).unwrap_err();
+        assert!(
+            is_bad_input(&e) && e.to_string().contains("frame grid"),
+            "{e}"
+        );
+    }
+
+    /// The frame's text with the x of its first atom row replaced by 0.03 m (outside the walls).
+    fn first_atom_at_30_mm(frame: &str) -> String {
+        let mut out = String::new();
+        let mut done = false;
+        for line in frame.lines() {
+            let fields: Vec<&str> = line.split(' ').collect();
+            if !done && fields.len() == 7 && fields[0] == "1" {
+                out.push_str(&format!("1 0.03 {} {} 0 0 0\n", fields[2], fields[3]));
+                done = true;
+            } else {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+        out
+    }
 }

@@ -1,0 +1,146 @@
+//! Voronoi speed at N = 5643 against voro++ on the same frame (`cargo run --release --example
+//! voronoi_timing -- OUT_DIR`): writes `OUT_DIR/frame_<i>.txt` (id x y z in mm, the voro++ input),
+//! times meshless_voronoi on 1 and 2 rayon threads (median of the repetitions), and the profiles
+//! and caging parts of `add_frame`. Time voro++ on the same files with
+//! `voro++ -c "%i %v" -20 20 -15 15 -15 15 OUT_DIR/frame_<i>.txt`; compare the volumes with
+//! `OUT_DIR/frame_<i>.meshless` (id volume in mm³).
+
+#[path = "hard_spheres.rs"]
+mod hard_spheres;
+
+use std::io::Write;
+use std::time::Instant;
+
+use granclust_analysis::{CriteriaAccumulator, CriteriaConfig, Walls, voronoi_volumes};
+
+/// Frames timed (different seeds).
+const FRAMES: usize = 5;
+/// Repetitions per frame and thread count.
+const REPS: usize = 5;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// `--frame FILE.txt`: times one frame read from a voro++ input file (id x y z in mm), 3 times on
+/// 1 and on 2 threads, for interleaving with voro++ runs on the same file.
+fn time_file(path: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
+    for line in text.lines() {
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        x.push(v[1] * 1e-3);
+        y.push(v[2] * 1e-3);
+        z.push(v[3] * 1e-3);
+    }
+    let r = vec![5e-4; x.len()];
+    let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+    let f = granclust_analysis::Frame {
+        time: 0.0,
+        x: &x,
+        y: &y,
+        z: &z,
+        radius: &r,
+        walls,
+    };
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let times: Vec<f64> = pool.install(|| {
+            (0..3)
+                .map(|_| {
+                    let t0 = Instant::now();
+                    std::hint::black_box(voronoi_volumes(&f).unwrap());
+                    t0.elapsed().as_secs_f64()
+                })
+                .collect()
+        });
+        println!("threads {threads} {}", median(times));
+    }
+}
+
+fn main() {
+    if std::env::args().nth(1).as_deref() == Some("--frame") {
+        return time_file(&std::env::args().nth(2).unwrap());
+    }
+    let out = std::env::args().nth(1).unwrap_or_else(|| "/tmp".into());
+    let n: usize = std::env::args().nth(2).map_or(5643, |s| s.parse().unwrap());
+    let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+    let frames: Vec<_> = (0..FRAMES)
+        .map(|s| hard_spheres::insert(n, walls, 1e-3, 1000 + s as u64))
+        .collect();
+    for (i, b) in frames.iter().enumerate() {
+        let mut f =
+            std::io::BufWriter::new(std::fs::File::create(format!("{out}/frame_{i}.txt")).unwrap());
+        for j in 0..n {
+            writeln!(
+                f,
+                "{} {:.17e} {:.17e} {:.17e}",
+                j,
+                b.x[j] * 1e3,
+                b.y[j] * 1e3,
+                b.z[j] * 1e3
+            )
+            .unwrap();
+        }
+        let v = voronoi_volumes(&b.frame(0.0, walls)).unwrap();
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(format!("{out}/frame_{i}.meshless")).unwrap(),
+        );
+        for (j, vol) in v.iter().enumerate() {
+            writeln!(f, "{j} {:.17e}", vol * 1e9).unwrap();
+        }
+    }
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut times = vec![];
+        pool.install(|| {
+            for b in &frames {
+                let f = b.frame(0.0, walls);
+                for _ in 0..REPS {
+                    let t0 = Instant::now();
+                    std::hint::black_box(voronoi_volumes(&f).unwrap());
+                    times.push(t0.elapsed().as_secs_f64());
+                }
+            }
+        });
+        println!(
+            "meshless_voronoi N = {n}, {threads} thread(s): median {:.1} ms/frame (min {:.1})",
+            1e3 * median(times.clone()),
+            1e3 * times.iter().cloned().fold(f64::MAX, f64::min)
+        );
+        for (name, every) in [
+            ("add_frame with Voronoi", 1),
+            ("add_frame profiles only", 2),
+        ] {
+            let mut acc = CriteriaAccumulator::new(CriteriaConfig {
+                caging_every: every,
+                ..Default::default()
+            })
+            .unwrap();
+            let mut times = vec![];
+            let mut t = 0.0;
+            pool.install(|| {
+                for b in &frames {
+                    for _ in 0..REPS {
+                        t += 1e-3;
+                        let f = b.frame(t, walls);
+                        let t0 = Instant::now();
+                        acc.add_frame(1, 0, &f).unwrap();
+                        times.push(t0.elapsed().as_secs_f64());
+                    }
+                }
+            });
+            println!("  {name}: median {:.3} ms/frame", 1e3 * median(times));
+        }
+    }
+}
