@@ -1,10 +1,262 @@
-//! `granclust simulate` (work in progress: not yet implemented).
+//! `granclust simulate`: one DEM run of the VIP-Gran cell with the clustering
+//! criteria computed live on every analysed frame.
 
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-#[derive(clap::Args, Debug)]
-pub struct Args {}
+use anyhow::Context;
+use granclust_dataset::{RunConfig, RunError, RunOptions, RunRecord, run_point_with};
+use indicatif::{ProgressBar, ProgressStyle};
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("granclust simulate is not implemented yet")
+use crate::error::bad_input;
+
+/// Time step: `auto` (from the Hertz collision time) or seconds.
+#[derive(Clone, Copy, Debug)]
+pub enum DtArg {
+    Auto,
+    Seconds(f64),
+}
+
+impl std::str::FromStr for DtArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s.eq_ignore_ascii_case("auto") {
+            return Ok(Self::Auto);
+        }
+        match s.parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(Self::Seconds(v)),
+            _ => Err(format!(
+                "'{s}' is neither 'auto' nor a positive time step in seconds (e.g. 5e-6)"
+            )),
+        }
+    }
+}
+
+#[derive(clap::Args, Debug)]
+#[command(
+    about = "Run one DEM simulation of the cell and print its clustering criteria",
+    long_about = "Run one DEM simulation of the VIP-Gran cell (N beads between two pistons, \
+        x1 = +Lx/2 + A sin(2πFt), x2 = −Lx/2 + A sin(2πFt + θ)), discard the transient, and \
+        compute the KS criterion (δmin) and the Voronoi caging criterion (φcaged) on every \
+        analysed frame while it runs.\n\nExample: granclust simulate --particles 2214 \
+        --amplitude-mm 4 --phase-pi 1 --periods 20 --transient 10 --out run.json"
+)]
+pub struct Args {
+    /// Number of beads N (SPEC range 1834 … 5643).
+    #[arg(long, default_value_t = 5643)]
+    particles: usize,
+    /// Piston amplitude A (mm).
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    amplitude_mm: f64,
+    /// Phase shift between the pistons in units of π (θ = P·π): 0 = in phase, 1 = anti-phase.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    phase_pi: f64,
+    /// Excitation frequency F (Hz).
+    #[arg(long, default_value_t = 15.0, allow_negative_numbers = true)]
+    frequency_hz: f64,
+    /// Total excitation periods, transient included.
+    #[arg(long, default_value_t = 120)]
+    periods: u32,
+    /// Transient periods discarded before the analysis.
+    #[arg(long, default_value_t = 60)]
+    transient: u32,
+    /// Analysed frames (phases) per period.
+    #[arg(long, default_value_t = 60)]
+    frames_per_period: u32,
+    /// Time step: `auto` (from the Hertz collision time, printed) or seconds.
+    #[arg(long, default_value = "auto")]
+    dt: DtArg,
+    /// Seed of the insertion and the initial velocities.
+    #[arg(long, default_value_t = granclust_dataset::DEFAULT_SEED)]
+    seed: u64,
+    /// Worker threads (0 = all cores). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Voronoi caging on every m-th analysed period (all phases kept); 1 = every period.
+    #[arg(long, default_value_t = 1)]
+    caging_every: u32,
+    /// Write LAMMPS-style text dump frames here (OVITO and `granclust analyze` read them).
+    #[arg(long)]
+    dump: Option<PathBuf>,
+    /// Dump every K-th frame (frames are 1/(F·frames-per-period) apart, transient included).
+    #[arg(long, default_value_t = 1)]
+    dump_every: u32,
+    /// Write the run record (config, seed, version, cost, criteria, per-frame stats) as JSON.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Do not draw the progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl Args {
+    fn run_config(&self) -> RunConfig {
+        RunConfig {
+            n_particles: self.particles,
+            amplitude_mm: self.amplitude_mm,
+            phase_shift_pi: self.phase_pi,
+            frequency_hz: self.frequency_hz,
+            periods: self.periods,
+            transient: self.transient,
+            frames_per_period: self.frames_per_period,
+            dt_s: match self.dt {
+                DtArg::Auto => None,
+                DtArg::Seconds(s) => Some(s),
+            },
+            seed: self.seed,
+            caging_every: self.caging_every,
+            gravity: [0.0; 3],
+        }
+    }
+}
+
+/// A file written through a temporary sibling, renamed into place only on success.
+pub struct AtomicFile {
+    tmp: tempfile::NamedTempFile,
+    path: PathBuf,
+}
+
+impl AtomicFile {
+    pub fn create(path: &Path) -> anyhow::Result<Self> {
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
+            bad_input(format!(
+                "cannot write {}: {e} (does the folder {} exist and is it writable?)",
+                path.display(),
+                dir.display()
+            ))
+        })?;
+        Ok(Self {
+            tmp,
+            path: path.to_path_buf(),
+        })
+    }
+
+    pub fn writer(&mut self) -> &mut File {
+        self.tmp.as_file_mut()
+    }
+
+    /// A second handle on the same temporary file (shared offset).
+    pub fn handle(&self) -> anyhow::Result<File> {
+        Ok(self.tmp.as_file().try_clone()?)
+    }
+
+    pub fn commit(self) -> anyhow::Result<()> {
+        let path = self.path.clone();
+        self.tmp
+            .persist(&path)
+            .with_context(|| format!("renaming into {}", path.display()))?;
+        Ok(())
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let cfg = args.run_config();
+    // Open outputs first: a bad path fails before hours of computing.
+    let out = args.out.as_deref().map(AtomicFile::create).transpose()?;
+    let dump = args.dump.as_deref().map(AtomicFile::create).transpose()?;
+    let mut dump_writer = match &dump {
+        Some(d) => Some(BufWriter::new(d.handle()?)),
+        None => None,
+    };
+
+    eprintln!(
+        "granclust simulate: N = {}, A = {} mm, θ = {}π, F = {} Hz, {} periods ({} transient), \
+         {} frames/period, seed {}{}",
+        cfg.n_particles,
+        cfg.amplitude_mm,
+        cfg.phase_shift_pi,
+        cfg.frequency_hz,
+        cfg.periods,
+        cfg.transient,
+        cfg.frames_per_period,
+        cfg.seed,
+        if args.seed == granclust_dataset::DEFAULT_SEED {
+            " (default)"
+        } else {
+            ""
+        }
+    );
+    let sim = granclust_dataset::run::sim_config(&cfg, args.threads);
+    match sim.validate() {
+        Ok(setup) => eprintln!(
+            "δt = {:.4e} s ({}; Hertz collision time {:.4e} s → {:.0} steps per collision)",
+            setup.dt(),
+            if cfg.dt_s.is_none() { "auto" } else { "--dt" },
+            setup.collision_time(),
+            setup.collision_time() / setup.dt()
+        ),
+        Err(e) => return Err(bad_input(e)),
+    }
+
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(cfg.periods as u64 * 100)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40.cyan/blue} {msg} periods  [{elapsed_precise} < {eta_precise}]  {prefix}",
+        )
+        .expect("valid template"),
+    );
+    let opts = RunOptions {
+        threads: args.threads,
+        dump: dump_writer.as_mut().map(|w| w as &mut dyn Write),
+        dump_every: args.dump_every,
+    };
+    let result = run_point_with(&cfg, opts, &mut |p| {
+        bar.set_position((p.periods_done * 100.0) as u64);
+        bar.set_message(format!("{:.1}/{}", p.periods_done, p.periods_total));
+        bar.set_prefix(format!(
+            "{:.2e} particle-steps/s",
+            p.particle_steps_per_second
+        ));
+    });
+    bar.finish_and_clear();
+    let record = match result {
+        Ok(r) => r,
+        Err(RunError::Config(msg)) => return Err(bad_input(msg)),
+        Err(e) => return Err(e.into()),
+    };
+    if let Some(w) = dump_writer {
+        w.into_inner()
+            .map_err(|e| anyhow::anyhow!("flushing the dump: {e}"))?;
+    }
+    if let Some(d) = dump {
+        d.commit()?;
+    }
+    print_summary(&record);
+    if let Some(mut out) = out {
+        serde_json::to_writer_pretty(BufWriter::new(out.writer()), &record)?;
+        out.commit()?;
+        eprintln!("wrote {}", args.out.as_ref().expect("set").display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(r: &RunRecord) {
+    let deg = |psi: f64| psi.to_degrees();
+    println!(
+        "steps {}  wall {:.1} s  ({:.1} s criteria)  {:.3e} particle-steps/s  on {} threads",
+        r.steps, r.wall_seconds, r.criteria_seconds, r.particle_steps_per_second, r.threads
+    );
+    println!(
+        "KS      δmin = {:+.4}  at ψ = {:.0}°  (fixed window: {:+.4})  → {}",
+        r.delta_min,
+        deg(r.delta_min_phase),
+        r.delta_min_fixed,
+        r.state_ks
+    );
+    println!(
+        "caging  φcaged = {:.4}  at ψ = {:.0}°  → {}",
+        r.phi_caged,
+        deg(r.phi_caged_phase),
+        r.state_caging
+    );
 }

@@ -9,11 +9,13 @@
 //! frame's actual time, so a frame is never analysed against a wrong gap.
 
 use std::io::Write;
+use std::time::Instant;
 
+use granclust_analysis::{CriteriaAccumulator, CriteriaConfig, Frame, Walls};
+use granclust_dem::{DtChoice, SimConfig, World};
 use thiserror::Error;
 
-use crate::record::RunConfig;
-pub use crate::record::RunRecord;
+use crate::record::{FrameStats, RunConfig, RunRecord};
 
 /// The code version written into every record: `CARGO_PKG_VERSION+git hash`.
 pub fn version() -> String {
@@ -71,6 +73,26 @@ impl Default for RunOptions<'_> {
     }
 }
 
+/// The engine configuration of a run (SPEC §1 values, the run's N, A, θ, F,
+/// δt and seed).
+pub fn sim_config(cfg: &RunConfig, threads: usize) -> SimConfig {
+    let mut sim = SimConfig::vipgran(
+        cfg.n_particles,
+        cfg.amplitude_mm * 1e-3,
+        cfg.phase_shift_pi * std::f64::consts::PI,
+    );
+    sim.frequency = cfg.frequency_hz;
+    sim.dt = match cfg.dt_s {
+        None => DtChoice::Auto,
+        Some(dt) => DtChoice::Fixed(dt),
+    };
+    sim.frames_per_period = cfg.frames_per_period;
+    sim.seed = cfg.seed;
+    sim.threads = threads;
+    sim.gravity = cfg.gravity;
+    sim
+}
+
 /// Checks the protocol fields that the engine does not see.
 fn check_protocol(cfg: &RunConfig) -> Result<(), RunError> {
     if cfg.periods == 0 {
@@ -115,10 +137,130 @@ pub fn run_point_with(
     mut opts: RunOptions<'_>,
     progress: &mut dyn FnMut(RunProgress),
 ) -> Result<RunRecord, RunError> {
-    // PENDING: wired to granclust-dem and granclust-analysis as their APIs land.
-    let _ = (&mut opts, progress);
+    let started = Instant::now();
     check_protocol(cfg)?;
-    Err(RunError::Failed(
-        "run_point is not wired to the engine yet".into(),
-    ))
+    let sim = sim_config(cfg, opts.threads);
+    let setup = sim
+        .validate()
+        .map_err(|e| RunError::Config(e.to_string()))?;
+    let dt = setup.dt();
+    let collision_time = setup.collision_time();
+    let fill_fraction = setup.fill_fraction();
+    let mut world = World::new(setup).map_err(|e| RunError::Config(e.to_string()))?;
+    let threads = if opts.threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        opts.threads
+    };
+
+    let frames = cfg.frames_per_period as usize;
+    let criteria_cfg = CriteriaConfig {
+        phases: frames,
+        caging_every: cfg.caging_every as usize,
+        ..CriteriaConfig::default()
+    };
+    let mut criteria =
+        CriteriaAccumulator::new(criteria_cfg).map_err(|e| RunError::Config(e.to_string()))?;
+    let frame_interval = 1.0 / (cfg.frequency_hz * frames as f64);
+    let total_frames = cfg.periods as u64 * frames as u64;
+    let n = world.len();
+    let mut stats = Vec::with_capacity((cfg.periods - cfg.transient) as usize * frames);
+    let mut criteria_seconds = 0.0;
+    let dump_every = opts.dump_every.max(1) as u64;
+
+    for k in 0..total_frames {
+        // Frame k sits at t = k · frame_interval: advance to the step nearest to it.
+        let target_step = (k as f64 * frame_interval / dt).round() as u64;
+        if world.step_count() < target_step {
+            world
+                .advance(target_step - world.step_count())
+                .map_err(|e| RunError::Failed(e.to_string()))?;
+        }
+        if let Some(dump) = opts.dump.as_deref_mut()
+            && k % dump_every == 0
+        {
+            world.write_lammps_dump(&mut &mut *dump)?;
+        }
+        let period = (k / frames as u64) as u32;
+        if period >= cfg.transient {
+            let t0 = Instant::now();
+            let [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] = world.walls();
+            let frame = Frame {
+                time: world.time(),
+                x: world.x(),
+                y: world.y(),
+                z: world.z(),
+                radius: world.radius(),
+                walls: Walls {
+                    x_lo,
+                    x_hi,
+                    y_lo,
+                    y_hi,
+                    z_lo,
+                    z_hi,
+                },
+            };
+            criteria
+                .add_frame(
+                    (period - cfg.transient) as usize,
+                    (k % frames as u64) as usize,
+                    &frame,
+                )
+                .map_err(|e| RunError::Failed(format!("frame at t = {} s: {e}", world.time())))?;
+            stats.push(FrameStats {
+                time: world.time(),
+                kinetic_energy: world.kinetic_energy(),
+                max_overlap: world.max_overlap(),
+            });
+            criteria_seconds += t0.elapsed().as_secs_f64();
+        }
+        let elapsed = started.elapsed().as_secs_f64();
+        progress(RunProgress {
+            periods_done: (k + 1) as f64 / frames as f64,
+            periods_total: cfg.periods,
+            particle_steps_per_second: n as f64 * world.step_count() as f64 / elapsed.max(1e-9),
+        });
+    }
+    // Integrate to the end of the last period.
+    let end_step = (cfg.periods as f64 / cfg.frequency_hz / dt).round() as u64;
+    if world.step_count() < end_step {
+        world
+            .advance(end_step - world.step_count())
+            .map_err(|e| RunError::Failed(e.to_string()))?;
+    }
+
+    let result = criteria
+        .finish()
+        .map_err(|e| RunError::Failed(e.to_string()))?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let steps = world.step_count();
+    Ok(RunRecord {
+        config: cfg.clone(),
+        seed: cfg.seed,
+        version: version(),
+        dt,
+        collision_time,
+        steps,
+        wall_seconds,
+        criteria_seconds,
+        particle_steps_per_second: n as f64 * steps as f64 / wall_seconds.max(1e-9),
+        threads,
+        fill_fraction,
+        delta_min: result.delta_min,
+        delta_min_phase: result.delta_min_phase,
+        delta_min_fixed: result.delta_min_fixed,
+        phi_caged: result.phi_caged,
+        phi_caged_phase: result.phi_caged_phase,
+        state_ks: state_name(&result.state_ks),
+        state_caging: state_name(&result.state_caging),
+        delta: result.delta,
+        delta_fixed: result.delta_fixed,
+        caged_fraction: result.caged_fraction,
+        profile: result.profile,
+        frames: stats,
+    })
+}
+
+fn state_name(state: &granclust_analysis::State) -> String {
+    state.to_string()
 }
