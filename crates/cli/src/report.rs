@@ -1,10 +1,139 @@
-//! `granclust report` (work in progress: not yet implemented).
+//! `granclust report`: draws the figures and the report of a study (`--results DIR`), of one
+//! run (`--run run.json`) or a snapshot of one frame of a dump (`--dump FILE --frame K`).
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-#[derive(clap::Args, Debug)]
-pub struct Args {}
+use anyhow::Context;
+use granclust_report::{
+    DEFAULT_PHASE_PI, FrameInput, PistonSource, ReportError, StudyReportInput,
+    write_frame_snapshot, write_run_report, write_study_report,
+};
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("granclust report is not implemented yet")
+use crate::error::bad_input;
+
+/// Default bead radius (m) for dumps without a radius column: d = 1 mm (SPEC §1).
+const DEFAULT_RADIUS_M: f64 = 0.5e-3;
+
+#[derive(clap::Args, Debug)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["results", "run", "dump"])))]
+pub struct Args {
+    /// Folder of a study (holds results.json from `granclust study`): tables, parity plots,
+    /// ROC curves, confusion tables and phase maps.
+    #[arg(long, value_name = "DIR")]
+    results: Option<PathBuf>,
+    /// The dataset CSV of the study (default: the path recorded in results.json).
+    #[arg(long, value_name = "FILE", requires = "results")]
+    dataset: Option<PathBuf>,
+    /// Phase shift θ of the phase maps, in units of π (0 … 1). Default: 1 (θ = π).
+    #[arg(long, value_name = "P", default_value_t = DEFAULT_PHASE_PI)]
+    phase_pi: f64,
+    /// A run record (run.json of `granclust simulate --out`): its packing-fraction profile.
+    #[arg(long, value_name = "FILE")]
+    run: Option<PathBuf>,
+    /// A LAMMPS/LIGGGHTS text dump: a snapshot of frame --frame.
+    #[arg(long, value_name = "FILE", requires = "frame")]
+    dump: Option<PathBuf>,
+    /// 0-based frame of --dump.
+    #[arg(long, value_name = "K")]
+    frame: Option<usize>,
+    /// Per-particle CSV of `granclust analyze --per-particle` (id, local packing fraction) to
+    /// colour the beads; without it they are grey.
+    #[arg(long, value_name = "CSV", requires = "dump")]
+    per_particle: Option<PathBuf>,
+    /// Piston positions x₂,x₁ (m) of the frame; default: the x bounds of the dump's box.
+    #[arg(
+        long,
+        value_name = "X2,X1",
+        value_delimiter = ',',
+        num_args = 2,
+        requires = "dump"
+    )]
+    pistons: Option<Vec<f64>>,
+    /// Bead radius (m) when the dump has no radius column. Default: 0.0005.
+    #[arg(long, value_name = "M", default_value_t = DEFAULT_RADIUS_M)]
+    radius: f64,
+    /// Output folder: index.html, index.md and figures/.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+/// Maps a report error to a bad-input error (exit 2) when the user's input is at fault.
+fn classify(err: ReportError) -> anyhow::Error {
+    let input_missing = matches!(&err, ReportError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound);
+    if err.is_bad_input() || input_missing {
+        bad_input(err)
+    } else {
+        anyhow::Error::new(err)
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if !(0.0..=1.0).contains(&args.phase_pi) {
+        return Err(bad_input(format!(
+            "--phase-pi {} is outside 0 … 1 (θ/π: 0 = in phase, 1 = anti-phase); pass e.g. --phase-pi 1",
+            args.phase_pi
+        )));
+    }
+    if !(args.radius > 0.0 && args.radius.is_finite()) {
+        return Err(bad_input(format!(
+            "--radius {} must be a positive length in metres, e.g. 0.0005",
+            args.radius
+        )));
+    }
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    if let Some(dir) = &args.results {
+        let results = if dir.is_dir() {
+            dir.join("results.json")
+        } else {
+            dir.clone()
+        };
+        let input = StudyReportInput {
+            results,
+            dataset: args.dataset.clone(),
+            phase_pi: args.phase_pi,
+            commands: vec![command],
+        };
+        let (doc, files) = write_study_report(&input, &args.out)
+            .map_err(classify)
+            .context("granclust report --results")?;
+        println!(
+            "wrote {} and {} ({} figures)",
+            files.html.display(),
+            files.markdown.display(),
+            doc.figures().count()
+        );
+    } else if let Some(run_json) = &args.run {
+        let (doc, files) = write_run_report(run_json, &args.out, vec![command])
+            .map_err(classify)
+            .context("granclust report --run")?;
+        println!(
+            "wrote {} and {} ({} figures)",
+            files.html.display(),
+            files.markdown.display(),
+            doc.figures().count()
+        );
+    } else if let Some(dump) = &args.dump {
+        let pistons = match args.pistons.as_deref() {
+            Some([a, b]) if a < b => PistonSource::Given(*a, *b),
+            Some(p) => {
+                return Err(bad_input(format!(
+                    "--pistons {p:?}: give x₂,x₁ in metres with x₂ < x₁, e.g. --pistons -0.024,0.024"
+                )));
+            }
+            None => PistonSource::BoxBounds,
+        };
+        let input = FrameInput {
+            dump,
+            frame: args.frame.unwrap_or(0),
+            per_particle: args.per_particle.as_deref(),
+            radius: args.radius,
+            pistons,
+        };
+        let files = write_frame_snapshot(&input, &args.out)
+            .map_err(classify)
+            .context("granclust report --dump")?;
+        println!("wrote {} and {}", files.png.display(), files.svg.display());
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -10,26 +10,37 @@ mod cell;
 mod colour;
 mod colour_bar;
 mod confusion;
+mod document;
 mod error;
 mod figure;
 mod font;
+mod frame_report;
 pub mod gallery;
+pub mod inputs;
 pub mod iso;
 mod map;
 mod parity;
 mod profile;
 mod roc;
+mod run_report;
 mod snapshot;
 mod stroke;
+mod study_report;
 
 pub use cell::fill_fraction;
 pub use colour::{DivergingMap, series_colour, viridis};
 pub use confusion::{ConfusionData, ConfusionTable};
+pub use document::{Document, DocumentFiles, FigureEntry, Section, Table, base64};
 pub use error::ReportError;
 pub use figure::{DrawResult, Figure, FigureFiles, save_figure, write_atomic};
 pub use font::{FONT_FAMILY, ensure_font};
+pub use frame_report::{FrameInput, PistonSource, write_frame_snapshot};
 pub use map::{MapCriterion, MapData, TrainingEdge};
 pub use parity::ParityData;
 pub use profile::ProfileData;
 pub use roc::{RocCurve, RocData};
+pub use run_report::write_run_report;
 pub use snapshot::{SNAPSHOT_PX_PER_MM, Snapshot};
+pub use study_report::{
+    DEFAULT_PHASE_PI, FIGURES_DIR, StudyReportInput, criterion_scale, write_study_report,
+};

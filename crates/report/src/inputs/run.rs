@@ -1,0 +1,113 @@
+//! A run record (`run.json` of `granclust simulate --out`, one file per sweep point), read with
+//! a tolerant mirror of granclust-dataset's `RunRecord`.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::{f64_or_nan, read_text};
+use crate::ReportError;
+
+/// The run's configuration, as far as the report needs it.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct RunConfigView {
+    /// Number of beads N.
+    pub n_particles: usize,
+    /// Piston amplitude A (mm).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub amplitude_mm: f64,
+    /// Phase shift θ / π.
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub phase_shift_pi: f64,
+    /// Total periods.
+    pub periods: u32,
+    /// Transient periods.
+    pub transient: u32,
+    /// Frames per period.
+    pub frames_per_period: u32,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// The run record.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct RunView {
+    /// Configuration.
+    pub config: RunConfigView,
+    /// Code version.
+    pub version: String,
+    /// Time step (s).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub dt: f64,
+    /// Wall-clock cost (s).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub wall_seconds: f64,
+    /// Fill fraction Φ.
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub fill_fraction: f64,
+    /// δmin.
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub delta_min: f64,
+    /// Phase ψ (rad) of δmin.
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub delta_min_phase: f64,
+    /// φcaged.
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub phi_caged: f64,
+    /// Phase ψ (rad) of φcaged.
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub phi_caged_phase: f64,
+    /// "gas" / "cluster" (KS).
+    pub state_ks: String,
+    /// "gas" / "cluster" (caging).
+    pub state_caging: String,
+    /// δ(ψ) per phase.
+    pub delta: Vec<Option<f64>>,
+    /// Caged fraction per phase.
+    pub caged_fraction: Vec<Option<f64>>,
+    /// Phase-averaged packing-fraction profile, phases × slices.
+    pub profile: Vec<Vec<Option<f64>>>,
+}
+
+impl RunView {
+    /// Reads a run record.
+    pub fn read(path: &Path) -> Result<RunView, ReportError> {
+        let text = read_text(path)?;
+        let run: RunView = serde_json::from_str(&text).map_err(|e| {
+            ReportError::parse(
+                path,
+                format!(
+                    "not a granclust run record ({e}); write one with `granclust simulate --out`"
+                ),
+            )
+        })?;
+        if run.profile.is_empty() {
+            return Err(ReportError::parse(
+                path,
+                "the run record has no packing-fraction profile (field `profile`, phases × slices)",
+            ));
+        }
+        Ok(run)
+    }
+
+    /// The profile with missing values as NaN.
+    pub fn profile_values(&self) -> Vec<Vec<f64>> {
+        self.profile
+            .iter()
+            .map(|r| r.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+            .collect()
+    }
+
+    /// "N = …, A = … mm, θ = …π (seed …)".
+    pub fn describe(&self) -> String {
+        format!(
+            "N = {}, A = {:.2} mm, θ = {:.3}π (seed {})",
+            self.config.n_particles,
+            self.config.amplitude_mm,
+            self.config.phase_shift_pi,
+            self.config.seed
+        )
+    }
+}

@@ -1,0 +1,62 @@
+//! `granclust report --run run.json`: the phase-resolved packing-fraction profile of one run.
+
+use std::path::Path;
+
+use crate::inputs::run::RunView;
+use crate::study_report::FIGURES_DIR;
+use crate::*;
+
+/// Draws the run's profile figure into `out/figures/` and writes the report of the run.
+pub fn write_run_report(
+    run_json: &Path,
+    out: &Path,
+    commands: Vec<String>,
+) -> Result<(Document, DocumentFiles), ReportError> {
+    let run = RunView::read(run_json)?;
+    let profile = ProfileData::new(
+        format!("packing-fraction profile · {}", run.describe()),
+        vec![],
+        run.profile_values(),
+    )?;
+    let files = save_figure(&profile, &out.join(FIGURES_DIR), "profile")?;
+    let fmt = |v: f64, d: usize| {
+        if v.is_finite() {
+            format!("{v:.d$}")
+        } else {
+            "—".into()
+        }
+    };
+    let section = Section {
+        heading: format!("Run {}", run.describe()),
+        paragraphs: vec![format!(
+            "Code version {}, δt = {} s, {} periods ({} transient), {} frames per period, wall time {} s, fill fraction Φ = {}.",
+            run.version,
+            fmt(run.dt, 10),
+            run.config.periods,
+            run.config.transient,
+            run.config.frames_per_period,
+            fmt(run.wall_seconds, 1),
+            fmt(run.fill_fraction, 4)
+        )],
+        commands,
+        tables: vec![Table {
+            caption: "Clustering criteria (SPEC §2)".into(),
+            header: ["Criterion", "Value", "at phase ψ / π", "State"].map(String::from).to_vec(),
+            rows: vec![
+                vec!["δmin (KS)".into(), fmt(run.delta_min, 5), fmt(run.delta_min_phase / std::f64::consts::PI, 3), run.state_ks.clone()],
+                vec!["φcaged (caging)".into(), fmt(run.phi_caged, 5), fmt(run.phi_caged_phase / std::f64::consts::PI, 3), run.state_caging.clone()],
+            ],
+            best: String::new(),
+        }],
+        figures: vec![FigureEntry {
+            caption: "Phase-averaged packing fraction across the gap at chosen phases (left) and against phase (right).".into(),
+            files,
+        }],
+    };
+    let doc = Document {
+        title: "granclust run report".into(),
+        sections: vec![section],
+    };
+    let files = doc.write(out)?;
+    Ok((doc, files))
+}

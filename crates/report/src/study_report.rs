@@ -1,0 +1,496 @@
+//! `granclust report --results DIR`: every figure and table of a study (SPEC §4) and the report.
+
+use std::path::{Path, PathBuf};
+
+use crate::inputs::dataset::{DatasetRow, phase_grid, read_dataset};
+use crate::inputs::results::{CriterionView, SplitView, StudyView};
+use crate::*;
+
+/// Folder of the figures inside the report folder.
+pub const FIGURES_DIR: &str = "figures";
+/// θ/π of the phase maps by default (SPEC §4: θ = π).
+pub const DEFAULT_PHASE_PI: f64 = 1.0;
+
+/// How a criterion is drawn.
+pub fn criterion_scale(id: &str) -> MapCriterion {
+    match id {
+        "caging" => MapCriterion {
+            symbol: "φcaged".into(),
+            label: "φcaged (caged fraction, dimensionless)".into(),
+            threshold: 0.05,
+            cluster_above: true,
+        },
+        "ks" => MapCriterion {
+            symbol: "δmin".into(),
+            label: "δmin (KS margin, dimensionless)".into(),
+            threshold: 0.0,
+            cluster_above: false,
+        },
+        other => MapCriterion {
+            symbol: other.into(),
+            label: format!("{other} (dimensionless)"),
+            threshold: 0.0,
+            cluster_above: false,
+        },
+    }
+}
+
+fn split_title(id: &str) -> &str {
+    match id {
+        "interpolation" => "interpolation",
+        "extrapolation-n" => "extrapolation in N",
+        "extrapolation-a" => "extrapolation in A",
+        other => other,
+    }
+}
+
+fn value_of(criterion: &str) -> fn(&DatasetRow) -> f64 {
+    match criterion {
+        "caging" => |r| r.phi_caged,
+        _ => |r| r.delta_min,
+    }
+}
+
+fn fmt(v: f64, digits: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        "—".into()
+    }
+}
+
+/// File-name-safe form of a model id.
+fn slug(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect()
+}
+
+/// Inputs of a study report.
+#[derive(Clone, Debug)]
+pub struct StudyReportInput {
+    /// `results.json`.
+    pub results: PathBuf,
+    /// The dataset CSV; `None`: the path recorded in results.json (as given, then relative to
+    /// the results folder).
+    pub dataset: Option<PathBuf>,
+    /// θ/π of the phase maps. Default: 1.
+    pub phase_pi: f64,
+    /// The commands that reproduce the study, shown in the report.
+    pub commands: Vec<String>,
+}
+
+/// Draws every figure of the study into `out/figures/` and writes `out/index.html` and
+/// `out/index.md`. Returns the document and its files.
+pub fn write_study_report(
+    input: &StudyReportInput,
+    out: &Path,
+) -> Result<(Document, DocumentFiles), ReportError> {
+    let study = StudyView::read(&input.results)?;
+    let figures_dir = out.join(FIGURES_DIR);
+    let dataset = find_dataset(input, &study).map(|p| (read_dataset(&p), p));
+    let mut doc = Document {
+        title: "granclust study report".into(),
+        sections: vec![],
+    };
+
+    let mut overview = Section {
+        heading: "Study".into(),
+        ..Default::default()
+    };
+    overview.paragraphs.push(format!(
+        "results.json format {}, code version {}, dataset {} ({} rows, FNV-1a {}), seed {}, study wall time {} s. \
+         Phase maps at θ = {:.3}π.",
+        study.format_version,
+        study.granclust_version,
+        study.dataset.path,
+        study.dataset.rows,
+        study.dataset.fnv1a64,
+        study.config.seed,
+        fmt(study.wall_seconds, 1),
+        input.phase_pi
+    ));
+    let rows: Option<Vec<DatasetRow>> = match &dataset {
+        Some((Ok(rows), path)) => {
+            overview.paragraphs.push(dataset_card(rows, path));
+            Some(rows.clone())
+        }
+        Some((Err(e), _)) => {
+            overview.paragraphs.push(format!(
+                "The dataset could not be read ({e}): the maps show no simulated values."
+            ));
+            None
+        }
+        None => {
+            overview.paragraphs.push("The dataset CSV was not found: the maps show no simulated values (give --dataset).".into());
+            None
+        }
+    };
+    overview.commands = input.commands.clone();
+    doc.sections.push(overview);
+
+    for criterion in &study.criteria {
+        for split in &criterion.splits {
+            doc.sections.push(split_section(
+                criterion,
+                split,
+                rows.as_deref(),
+                input.phase_pi,
+                &figures_dir,
+            )?);
+        }
+    }
+    let files = doc.write(out)?;
+    Ok((doc, files))
+}
+
+fn find_dataset(input: &StudyReportInput, study: &StudyView) -> Option<PathBuf> {
+    if let Some(p) = &input.dataset {
+        return Some(p.clone());
+    }
+    let recorded = PathBuf::from(&study.dataset.path);
+    if study.dataset.path.is_empty() {
+        return None;
+    }
+    if recorded.is_file() {
+        return Some(recorded);
+    }
+    let beside = input
+        .results
+        .parent()
+        .map(|d| d.join(&recorded))
+        .filter(|p| p.is_file());
+    beside.or_else(|| {
+        recorded
+            .file_name()
+            .and_then(|f| input.results.parent().map(|d| d.join(f)))
+            .filter(|p| p.is_file())
+    })
+}
+
+/// The dataset card: protocol, code version and cost, from the rows themselves.
+fn dataset_card(rows: &[DatasetRow], path: &Path) -> String {
+    let distinct = |f: fn(&DatasetRow) -> f64| {
+        let mut v: Vec<String> = rows
+            .iter()
+            .map(f)
+            .filter(|x| x.is_finite())
+            .map(|x| format!("{x}"))
+            .collect();
+        v.sort();
+        v.dedup();
+        if v.is_empty() {
+            "not recorded".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    let mut versions: Vec<&str> = rows
+        .iter()
+        .map(|r| r.version.as_str())
+        .filter(|v| !v.is_empty())
+        .collect();
+    versions.sort_unstable();
+    versions.dedup();
+    let cost: f64 = rows
+        .iter()
+        .map(|r| r.wall_seconds)
+        .filter(|x| x.is_finite())
+        .sum();
+    format!(
+        "Dataset card ({}): {} rows; protocol: δt = {} s, periods = {}, transient = {}, frames per period = {}; \
+         code version(s): {}; total simulation cost {:.1} h.",
+        path.display(),
+        rows.len(),
+        distinct(|r| r.dt),
+        distinct(|r| r.periods),
+        distinct(|r| r.transient),
+        distinct(|r| r.frames_per_period),
+        if versions.is_empty() {
+            "not recorded".into()
+        } else {
+            versions.join(", ")
+        },
+        cost / 3600.0
+    )
+}
+
+fn split_section(
+    criterion: &CriterionView,
+    split: &SplitView,
+    rows: Option<&[DatasetRow]>,
+    phase_pi: f64,
+    figures_dir: &Path,
+) -> Result<Section, ReportError> {
+    let scale = criterion_scale(&criterion.criterion);
+    let split_name = split_title(&split.split);
+    let stem = format!("{}-{}", slug(&criterion.criterion), slug(&split.split));
+    let mut s = Section {
+        heading: format!("{} · {}", criterion.criterion, split_name),
+        ..Default::default()
+    };
+    s.paragraphs.push(format!(
+        "Rule: {}. Rows used: {} ({}). Train / validation / test: {} / {} / {}; cluster fraction in the test set {}.",
+        criterion.rule,
+        criterion.rows_used,
+        criterion.rows_note,
+        split.sizes[0],
+        split.sizes[1],
+        split.sizes[2],
+        fmt(split.test_cluster_fraction, 3)
+    ));
+    match &criterion.noise_floor {
+        Some(nf) => s.paragraphs.push(format!(
+            "Noise floor (seed-to-seed scatter of {}): σ = {} from {} replicated points ({} rows): no RMSE below it is meaningful.",
+            criterion.target,
+            fmt(nf.sigma, 5),
+            nf.replicated_points,
+            nf.rows
+        )),
+        None => s.paragraphs.push("Noise floor: no replicated point in the dataset, so the seed-to-seed scatter is unknown.".into()),
+    }
+
+    // Tables in the SPEC §4 form.
+    let best = |sel: &Option<crate::inputs::results::SelectionView>| {
+        sel.as_ref()
+            .map(|b| format!("{} — {}", b.name, b.reason))
+            .unwrap_or_default()
+    };
+    s.tables.push(Table {
+        caption: format!(
+            "{} · {} · regression on the test set",
+            criterion.criterion, split_name
+        ),
+        header: ["Model", "RMSE", "MAE", "R²"].map(String::from).to_vec(),
+        rows: split
+            .regression
+            .iter()
+            .map(|r| {
+                vec![
+                    r.name.clone(),
+                    fmt(r.test.rmse, 5),
+                    fmt(r.test.mae, 5),
+                    fmt(r.test.r2, 4),
+                ]
+            })
+            .collect(),
+        best: best(&split.best_regressor),
+    });
+    s.tables.push(Table {
+        caption: format!(
+            "{} · {} · classification on the test set",
+            criterion.criterion, split_name
+        ),
+        header: ["Model", "Accuracy", "Precision", "Recall", "F1", "AUC"]
+            .map(String::from)
+            .to_vec(),
+        rows: split
+            .classification
+            .iter()
+            .map(|c| {
+                let m = &c.test;
+                vec![
+                    c.name.clone(),
+                    fmt(m.accuracy, 4),
+                    fmt(m.precision, 4),
+                    fmt(m.recall, 4),
+                    fmt(m.f1, 4),
+                    fmt(m.auc, 4),
+                ]
+            })
+            .collect(),
+        best: best(&split.best_classifier),
+    });
+    s.tables.push(Table {
+        caption: format!(
+            "{} · {} · confusion matrices (cluster = positive)",
+            criterion.criterion, split_name
+        ),
+        header: ["Model", "TP", "FP", "TN", "FN"].map(String::from).to_vec(),
+        rows: split
+            .classification
+            .iter()
+            .map(|c| {
+                let k = c.test.confusion;
+                vec![
+                    c.name.clone(),
+                    k.tp.to_string(),
+                    k.fp.to_string(),
+                    k.tn.to_string(),
+                    k.fn_.to_string(),
+                ]
+            })
+            .collect(),
+        best: String::new(),
+    });
+
+    // Figures.
+    for r in &split.regression {
+        let parity = ParityData {
+            title: format!("{} · {} · {}", scale.symbol, split_name, r.name),
+            x_label: format!("true {} (simulation, dimensionless)", scale.symbol),
+            y_label: format!("predicted {} (dimensionless)", scale.symbol),
+            points: r.test_rows.iter().map(|t| (t.truth, t.predicted)).collect(),
+            threshold: Some(scale.threshold),
+            note: format!(
+                "RMSE {} · MAE {} · R² {}",
+                fmt(r.test.rmse, 4),
+                fmt(r.test.mae, 4),
+                fmt(r.test.r2, 3)
+            ),
+        };
+        let files = save_figure(
+            &parity,
+            figures_dir,
+            &format!("{stem}-parity-{}", slug(&r.model)),
+        )?;
+        s.figures.push(FigureEntry {
+            caption: format!(
+                "Parity plot, {}: true vs predicted on the test set, y = x dashed.",
+                r.name
+            ),
+            files,
+        });
+    }
+    if !split.classification.is_empty() {
+        let roc = RocData {
+            title: format!("{} · {}", criterion.criterion, split_name),
+            curves: split
+                .classification
+                .iter()
+                .map(|c| RocCurve {
+                    model: c.name.clone(),
+                    points: c.test.roc.iter().map(|p| (p.fpr, p.tpr)).collect(),
+                    auc: c.test.auc,
+                })
+                .collect(),
+        };
+        let files = save_figure(&roc, figures_dir, &format!("{stem}-roc"))?;
+        s.figures.push(FigureEntry {
+            caption: "ROC curves of all classifiers on the test set; chance dashed.".into(),
+            files,
+        });
+        let confusion = ConfusionData {
+            title: format!(
+                "{} · {} · confusion matrices (test set)",
+                criterion.criterion, split_name
+            ),
+            tables: split
+                .classification
+                .iter()
+                .map(|c| {
+                    let k = c.test.confusion;
+                    ConfusionTable {
+                        model: c.name.clone(),
+                        tp: k.tp,
+                        fp: k.fp,
+                        tn: k.tn,
+                        fn_: k.fn_,
+                    }
+                })
+                .collect(),
+        };
+        let files = save_figure(&confusion, figures_dir, &format!("{stem}-confusion"))?;
+        s.figures.push(FigureEntry {
+            caption: "Confusion matrices (rows: true state, columns: predicted).".into(),
+            files,
+        });
+    }
+    if let Some(map) = rows.and_then(|rows| study_map(criterion, split, rows, phase_pi, &scale)) {
+        let files = save_figure(&map, figures_dir, &format!("{stem}-map"))?;
+        s.figures.push(FigureEntry {
+            caption: format!(
+                "Phase diagram at θ = {phase_pi:.3}π: simulation and each regressor's test-set predictions (grey: no test point there; \
+                 a full-grid prediction needs the model bundle)."
+            ),
+            files,
+        });
+    }
+    Ok(s)
+}
+
+/// The phase map of one split: the true grid from the dataset, each regressor's test-row
+/// predictions on the same grid (NaN where the node is not a test row at this θ).
+fn study_map(
+    criterion: &CriterionView,
+    split: &SplitView,
+    rows: &[DatasetRow],
+    phase_pi: f64,
+    scale: &MapCriterion,
+) -> Option<MapData> {
+    let truth = phase_grid(rows, phase_pi, value_of(&criterion.criterion))?;
+    let tol = 1e-6;
+    let predicted_grids = split
+        .regression
+        .iter()
+        .map(|r| {
+            let mut sums = vec![vec![(0.0, 0usize); truth.n_values.len()]; truth.a_values_mm.len()];
+            for t in r
+                .test_rows
+                .iter()
+                .filter(|t| (t.x[2] - phase_pi).abs() < tol && t.predicted.is_finite())
+            {
+                let i = truth
+                    .n_values
+                    .iter()
+                    .position(|&n| (n - t.x[0]).abs() < tol);
+                let j = truth
+                    .a_values_mm
+                    .iter()
+                    .position(|&a| (a - t.x[1]).abs() < tol);
+                if let (Some(i), Some(j)) = (i, j) {
+                    sums[j][i].0 += t.predicted;
+                    sums[j][i].1 += 1;
+                }
+            }
+            let grid = sums
+                .iter()
+                .map(|row| {
+                    row.iter()
+                        .map(|&(s, c)| if c > 0 { s / c as f64 } else { f64::NAN })
+                        .collect()
+                })
+                .collect();
+            (r.name.clone(), grid)
+        })
+        .collect();
+    // Training edge: the largest trained value below the smallest tested value.
+    let edge = |axis: usize, grid_values: &[f64]| -> Option<f64> {
+        let tested = split
+            .regression
+            .first()?
+            .test_rows
+            .iter()
+            .map(|t| t.x[axis])
+            .fold(f64::INFINITY, f64::min);
+        grid_values
+            .iter()
+            .copied()
+            .filter(|&v| v < tested - tol)
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))))
+    };
+    let training_edge = match split.split.as_str() {
+        "extrapolation-n" => edge(0, &truth.n_values).map(TrainingEdge::MaxParticles),
+        "extrapolation-a" => edge(1, &truth.a_values_mm).map(TrainingEdge::MaxAmplitudeMm),
+        _ => None,
+    };
+    Some(MapData {
+        title: format!(
+            "{} at θ = {phase_pi:.2}π · {}",
+            scale.symbol,
+            split_title(&split.split)
+        ),
+        n_values: truth.n_values,
+        a_values_mm: truth.a_values_mm,
+        criterion: scale.clone(),
+        true_grid: truth.values,
+        predicted_grids,
+        training_edge,
+    })
+}
