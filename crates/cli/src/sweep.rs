@@ -272,7 +272,7 @@ fn run_points(
                 counts.lock().unwrap_or_else(|e| e.into_inner()).2 = to_run;
                 bar.set_length(to_run as u64 * BAR_UNITS_PER_POINT);
                 bar.println(format!(
-                    "{}: {to_run} points to run ({already_done} already done), {} at once, {threads} threads each",
+                    "{}: {to_run} points to run ({already_done} already done), {} at once, {threads} thread(s) each",
                     dir.display(),
                     options.jobs.min(to_run.max(1))
                 ));

@@ -12,7 +12,9 @@
 //! hard-linked into place without overwriting (`persist_noclobber`), so a point file
 //! is either absent or complete, and never replaced. A lock is created the same way;
 //! it is *stale* when it names a process of this host that no longer exists (a run
-//! killed with `kill -9`), and the next run takes the point over.
+//! killed with `kill -9`), or a process of another host whose heartbeat (the lock's
+//! modification time, refreshed every 30 s) is older than 10 minutes; the next run
+//! takes a stale point over.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -26,6 +28,11 @@ use crate::record::RunConfig;
 
 /// Sub-folder of the sweep folder that holds the point files.
 pub const POINTS_DIR: &str = "points";
+/// How often a running point refreshes its lock's modification time.
+pub const LOCK_HEARTBEAT: std::time::Duration = std::time::Duration::from_secs(30);
+/// A lock of another host whose heartbeat is older than this is stale (its node
+/// died or its Slurm task was killed); locks of this host are checked by pid.
+pub const LOCK_STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(600);
 /// Relative tolerance when a point file's config is compared to the plan.
 const CONFIG_TOLERANCE: f64 = 1e-12;
 
@@ -222,6 +229,16 @@ pub struct PointLock {
     path: PathBuf,
 }
 
+impl PointLock {
+    /// Marks the lock as alive (sets its modification time to now); see
+    /// [`LOCK_HEARTBEAT`] and [`LOCK_STALE_AFTER`].
+    pub fn touch(&self) {
+        if let Ok(f) = std::fs::OpenOptions::new().append(true).open(&self.path) {
+            let _ = f.set_modified(std::time::SystemTime::now());
+        }
+    }
+}
+
 impl Drop for PointLock {
     fn drop(&mut self) {
         let _ = std::fs::remove_file(&self.path);
@@ -247,10 +264,20 @@ pub fn lock_state(dir: &Path, index: usize) -> LockState {
         Ok(text) => match serde_json::from_str::<LockInfo>(&text) {
             Err(_) => LockState::Stale(None),
             Ok(info) => {
-                if info.host == host_name() && !pid_alive(info.pid) {
-                    LockState::Stale(Some(info))
+                let alive = if info.host == host_name() {
+                    pid_alive(info.pid)
                 } else {
+                    // Another host (a cluster node): alive while its heartbeat is fresh.
+                    std::fs::metadata(&path)
+                        .and_then(|m| m.modified())
+                        .ok()
+                        .and_then(|t| t.elapsed().ok())
+                        .is_none_or(|age| age < LOCK_STALE_AFTER)
+                };
+                if alive {
                     LockState::Held(info)
+                } else {
+                    LockState::Stale(Some(info))
                 }
             }
         },

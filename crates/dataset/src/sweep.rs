@@ -11,11 +11,12 @@ use std::panic::AssertUnwindSafe;
 use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::Instant;
 
 use crate::grid::GridPoint;
 use crate::plan::Plan;
-use crate::store::{self, PointFailure, PointFile, SweepError};
+use crate::store::{self, LOCK_HEARTBEAT, PointFailure, PointFile, SweepError};
 
 /// Runs one point and returns its run record as JSON (it must carry the point's
 /// `config`), or the error message of the failure.
@@ -234,7 +235,7 @@ fn run_one(
     on_event: &(dyn Fn(PointEvent) + Sync),
 ) -> Result<Outcome, SweepError> {
     let index = point.index;
-    let Some(_lock) = store::try_lock(dir, index)? else {
+    let Some(lock) = store::try_lock(dir, index)? else {
         on_event(PointEvent::Busy { index });
         return Ok(Outcome::Busy);
     };
@@ -245,20 +246,31 @@ fn run_one(
     store::remove_temp_files(dir, index);
     on_event(PointEvent::Started { index });
     let start = Instant::now();
-    let result = std::panic::catch_unwind(AssertUnwindSafe(|| runner(point)))
-        .unwrap_or_else(|panic| {
-            let msg = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(format!("the run panicked: {msg}"))
-        })
-        .and_then(|record| {
-            store::check_record(&record, point)
-                .map(|()| record)
-                .map_err(|e| format!("the runner returned a wrong record: {e}"))
+    let (stop_heartbeat, heartbeat) = std::sync::mpsc::channel::<()>();
+    let lock = &lock;
+    let result = std::thread::scope(|scope| {
+        scope.spawn(move || {
+            while let Err(RecvTimeoutError::Timeout) = heartbeat.recv_timeout(LOCK_HEARTBEAT) {
+                lock.touch();
+            }
         });
+        let result = std::panic::catch_unwind(AssertUnwindSafe(|| runner(point)));
+        drop(stop_heartbeat);
+        result
+    })
+    .unwrap_or_else(|panic| {
+        let msg = panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "unknown panic".into());
+        Err(format!("the run panicked: {msg}"))
+    })
+    .and_then(|record| {
+        store::check_record(&record, point)
+            .map(|()| record)
+            .map_err(|e| format!("the runner returned a wrong record: {e}"))
+    });
     match result {
         Ok(record) => {
             let file = PointFile {

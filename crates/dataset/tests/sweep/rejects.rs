@@ -147,3 +147,32 @@ fn selections_out_of_range_are_rejected() {
     let err = Plan::read(&tmp.path().join("nowhere")).unwrap_err();
     assert!(matches!(err, SweepError::NoPlan(_)));
 }
+
+#[test]
+fn a_lock_of_another_host_is_live_while_its_heartbeat_is_fresh() {
+    let tmp = tempfile::tempdir().unwrap();
+    plan(tmp.path(), GRID_30);
+    for index in [6, 7] {
+        let info = LockInfo {
+            pid: 1,
+            host: "node-elsewhere".into(),
+            unix_time: 0,
+        };
+        let path = store::lock_path(tmp.path(), index);
+        std::fs::write(&path, serde_json::to_vec(&info).unwrap()).unwrap();
+    }
+    // Point 7's node stopped refreshing its lock longer ago than the stale limit.
+    let old =
+        std::time::SystemTime::now() - store::LOCK_STALE_AFTER - std::time::Duration::from_secs(1);
+    let f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(store::lock_path(tmp.path(), 7))
+        .unwrap();
+    f.set_modified(old).unwrap();
+    let st = Status::read(tmp.path()).unwrap();
+    assert!(matches!(st.states[6], PointState::Running(_)));
+    assert_eq!(st.states[7], PointState::Missing { interrupted: true });
+    let s = run_all(tmp.path()).unwrap();
+    assert_eq!(s.busy, [6]);
+    assert!(store::point_path(tmp.path(), 7).exists());
+}
