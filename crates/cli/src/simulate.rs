@@ -148,6 +148,14 @@ impl AtomicFile {
 
     pub fn commit(self) -> anyhow::Result<()> {
         let path = self.path.clone();
+        // tempfile creates 0600; a result file is as readable as any other output.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            self.tmp
+                .as_file()
+                .set_permissions(std::fs::Permissions::from_mode(0o644))?;
+        }
         self.tmp
             .persist(&path)
             .with_context(|| format!("renaming into {}", path.display()))?;

@@ -1,0 +1,139 @@
+//! `granclust simulate` end to end: the live criteria equal the criteria that
+//! `granclust analyze` computes from the run's own dump, and bad input exits
+//! with 2 leaving no file behind.
+
+use std::path::Path;
+use std::process::Command;
+
+fn granclust() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granclust"))
+}
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("read json")).expect("parse json")
+}
+
+#[test]
+fn simulate_dump_round_trips_through_analyze_to_identical_criteria() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_json = dir.path().join("run.json");
+    let dump = dir.path().join("run.dump");
+    let status = granclust()
+        .args([
+            "simulate",
+            "--particles",
+            "300",
+            "--amplitude-mm",
+            "2",
+            "--phase-pi",
+            "0.5",
+            "--periods",
+            "3",
+            "--transient",
+            "1",
+            "--frames-per-period",
+            "12",
+            "--quiet",
+        ])
+        .arg("--dump")
+        .arg(&dump)
+        .arg("--out")
+        .arg(&run_json)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let live = read_json(&run_json);
+    for key in [
+        "config",
+        "seed",
+        "version",
+        "dt",
+        "steps",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "frames",
+        "delta",
+        "caged_fraction",
+        "profile",
+    ] {
+        assert!(live.get(key).is_some(), "run.json lacks `{key}`");
+    }
+    assert_eq!(live["frames"].as_array().unwrap().len(), 2 * 12);
+    assert_eq!(live["profile"].as_array().unwrap().len(), 12);
+
+    let analyzed_json = dir.path().join("analyzed.json");
+    let dt = live["dt"].as_f64().unwrap();
+    let status = granclust()
+        .arg("analyze")
+        .arg(&dump)
+        .args([
+            "--amplitude-mm",
+            "2",
+            "--phase-pi",
+            "0.5",
+            "--frames-per-period",
+            "12",
+            "--transient-periods",
+            "1",
+            "--timestep",
+            &format!("{dt:e}"),
+        ])
+        .arg("--out")
+        .arg(&analyzed_json)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let analyzed = read_json(&analyzed_json);
+    // The dump carries full-precision positions and TIMESTEP × δt is the frame's
+    // time, so the criteria must agree to round-off.
+    for key in [
+        "delta_min",
+        "delta_min_phase",
+        "delta_min_fixed",
+        "phi_caged",
+        "phi_caged_phase",
+    ] {
+        let (a, b) = (live[key].as_f64().unwrap(), analyzed[key].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= 1e-12 * (1.0 + a.abs()),
+            "{key}: live {a} vs analyze {b}"
+        );
+    }
+    assert_eq!(live["state_ks"], analyzed["state_ks"]);
+    assert_eq!(live["state_caging"], analyzed["state_caging"]);
+}
+
+#[test]
+fn simulate_bad_input_exits_2_names_the_value_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.json");
+    let cases: [(&[&str], &str); 5] = [
+        (&["--particles", "0"], "0"),
+        (&["--amplitude-mm", "-1"], "-1"),
+        (&["--amplitude-mm", "16"], "16"),
+        (&["--dt", "1e-3"], "0.001"),
+        (&["--no-such-flag"], "--no-such-flag"),
+    ];
+    for (args, named) in cases {
+        let output = granclust()
+            .arg("simulate")
+            .args(["--periods", "2", "--transient", "1"])
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(named),
+            "{args:?}: message does not name the value: {stderr}"
+        );
+        assert!(!out.exists(), "{args:?} left {} behind", out.display());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?} left a temporary file behind"
+        );
+    }
+}

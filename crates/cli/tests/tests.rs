@@ -1,0 +1,3 @@
+//! End-to-end tests of the `granclust` binary, run in temporary folders.
+
+mod simulate;
