@@ -5,7 +5,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use granclust_analysis::{CriteriaAccumulator, CriteriaConfig, Walls, voronoi_volumes};
+use granclust_analysis::{
+    CriteriaAccumulator, CriteriaConfig, Walls, voronoi_volumes, voronoi_volumes_meshless,
+};
 
 #[path = "../examples/hard_spheres.rs"]
 mod hard_spheres;
@@ -18,6 +20,9 @@ fn bench(c: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("voronoi_frame", |b| {
         b.iter(|| black_box(voronoi_volumes(black_box(&frame)).unwrap()))
+    });
+    g.bench_function("voronoi_frame_meshless", |b| {
+        b.iter(|| black_box(voronoi_volumes_meshless(black_box(&frame)).unwrap()))
     });
     for (name, every) in [
         ("add_frame_with_voronoi", 1),

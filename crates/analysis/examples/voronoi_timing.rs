@@ -11,7 +11,9 @@ mod hard_spheres;
 use std::io::Write;
 use std::time::Instant;
 
-use granclust_analysis::{CriteriaAccumulator, CriteriaConfig, Walls, voronoi_volumes};
+use granclust_analysis::{
+    CriteriaAccumulator, CriteriaConfig, Walls, voronoi_volumes, voronoi_volumes_meshless,
+};
 
 /// Frames timed (different seeds).
 const FRAMES: usize = 5;
@@ -47,25 +49,90 @@ fn time_file(path: &str) {
         radius: &r,
         walls,
     };
+    let a = voronoi_volumes(&f).unwrap();
+    let b = voronoi_volumes_meshless(&f).unwrap();
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(a, b)| ((a - b) / a).abs())
+        .fold(0.0, f64::max);
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
-        let times: Vec<f64> = pool.install(|| {
-            (0..3)
-                .map(|_| {
-                    let t0 = Instant::now();
-                    std::hint::black_box(voronoi_volumes(&f).unwrap());
-                    t0.elapsed().as_secs_f64()
-                })
-                .collect()
-        });
-        println!("threads {threads} {}", median(times));
+        for (name, which) in [("meshless", 0), ("clipped", 1)] {
+            let times: Vec<f64> = pool.install(|| {
+                (0..3)
+                    .map(|_| {
+                        let t0 = Instant::now();
+                        if which == 0 {
+                            std::hint::black_box(voronoi_volumes_meshless(&f).unwrap());
+                        } else {
+                            std::hint::black_box(voronoi_volumes(&f).unwrap());
+                        }
+                        t0.elapsed().as_secs_f64()
+                    })
+                    .collect()
+            });
+            println!("{name} threads {threads} {}", median(times));
+        }
     }
+    println!("worst relative difference clipped vs meshless {worst:e}");
+}
+
+/// `--repeat meshless|clipped THREADS FILE REPS`: only the tessellations, for `perf stat`.
+fn repeat(args: &[String]) {
+    let text = std::fs::read_to_string(&args[4]).unwrap();
+    let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
+    for line in text.lines() {
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        x.push(v[1] * 1e-3);
+        y.push(v[2] * 1e-3);
+        z.push(v[3] * 1e-3);
+    }
+    let r = vec![5e-4; x.len()];
+    let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+    let f = granclust_analysis::Frame {
+        time: 0.0,
+        x: &x,
+        y: &y,
+        z: &z,
+        radius: &r,
+        walls,
+    };
+    let threads: usize = args[3].parse().unwrap();
+    let reps: usize = args[5].parse().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let t0 = Instant::now();
+    pool.install(|| {
+        for _ in 0..reps {
+            if args[2] == "meshless" {
+                std::hint::black_box(voronoi_volumes_meshless(&f).unwrap());
+            } else {
+                std::hint::black_box(voronoi_volumes(&f).unwrap());
+            }
+        }
+    });
+    println!(
+        "{} {} threads: {:.1} ms/frame wall",
+        args[2],
+        threads,
+        1e3 * t0.elapsed().as_secs_f64() / reps as f64
+    );
 }
 
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("--repeat") {
+        return repeat(&args);
+    }
     if std::env::args().nth(1).as_deref() == Some("--frame") {
         return time_file(&std::env::args().nth(2).unwrap());
     }

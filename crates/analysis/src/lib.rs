@@ -13,6 +13,7 @@
 //! The crate does not depend on the engine: it reads [`Frame`]s.
 
 mod caging;
+pub mod clipped_cell;
 mod criteria;
 pub mod dump;
 mod error;
@@ -29,4 +30,6 @@ pub use ks::{
     KsResult, histogram_counts, kolmogorov_critical_value, kolmogorov_survival, ks_delta,
 };
 pub use profile::{packing_profile, sphere_slab_volume};
-pub use voronoi::{VOLUME_SUM_TOLERANCE, volume_sum_error, voronoi_volumes};
+pub use voronoi::{
+    VOLUME_SUM_TOLERANCE, volume_sum_error, voronoi_volumes, voronoi_volumes_meshless,
+};

@@ -1,6 +1,11 @@
 //! Voronoi cell volumes of the bead centres, bounded by the six walls at the frame's instant.
 //!
-//! Backend: `meshless_voronoi` 0.7.2 (the Meshless Voronoi algorithm of Ray et al. 2018, with
+//! Two backends with the same contract. The default, [`voronoi_volumes`], is granclust's own
+//! cell clipping ([`crate::clipped_cell`], the voro++ method): 1.5× less CPU than
+//! meshless_voronoi at N = 5643 and equal to it to ~5e-15 per cell. [`voronoi_volumes_meshless`]
+//! keeps the crate picked in STACK.md as an independent cross-check.
+//!
+//! meshless_voronoi: `meshless_voronoi` 0.7.2 (the Meshless Voronoi algorithm of Ray et al. 2018, with
 //! arbitrary-precision predicates for degeneracies). It clips every cell by the cuboid of the
 //! walls exactly, so no mirror images are needed, and builds the cells in parallel with rayon
 //! (the current rayon pool: install a 1-thread pool for single-threaded use). It agrees with
@@ -26,6 +31,15 @@ pub fn voronoi_volumes(frame: &Frame) -> Result<Vec<f64>, AnalysisError> {
 
 /// [`voronoi_volumes`] for a frame already validated.
 pub(crate) fn voronoi_volumes_unchecked(frame: &Frame) -> Result<Vec<f64>, AnalysisError> {
+    let volumes = crate::clipped_cell::clipped_volumes(frame);
+    check_volume_sum(frame, &volumes)?;
+    Ok(volumes)
+}
+
+/// [`voronoi_volumes`] computed by meshless_voronoi 0.7.2 instead (same checks): the
+/// independent implementation the default is tested against.
+pub fn voronoi_volumes_meshless(frame: &Frame) -> Result<Vec<f64>, AnalysisError> {
+    frame.validate()?;
     let w = frame.walls;
     let generators: Vec<DVec3> = (0..frame.len())
         .map(|i| DVec3::new(frame.x[i], frame.y[i], frame.z[i]))

@@ -86,3 +86,75 @@ fn fcc_interior_cells_are_a_cubed_over_four_and_the_caged_fraction_is_known() {
     assert_eq!(caged, inner as f64 / v.len() as f64);
     assert_eq!(caged_fraction(&frame, &v, INTERIOR_PHI + 1e-9), 0.0);
 }
+
+/// FCC points with conventional cube `a` filling [0, n a]³, points on the walls included.
+fn fcc_on_walls(n: usize, a: f64, r: f64) -> Beads {
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.0, 0.5, 0.5],
+        [0.5, 0.0, 0.5],
+        [0.5, 0.5, 0.0],
+    ];
+    let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
+    for i in 0..=n {
+        for j in 0..=n {
+            for k in 0..=n {
+                for b in &basis {
+                    let p = [i as f64 + b[0], j as f64 + b[1], k as f64 + b[2]];
+                    if p.iter().all(|&c| c <= n as f64) {
+                        x.push(p[0] * a);
+                        y.push(p[1] * a);
+                        z.push(p[2] * a);
+                    }
+                }
+            }
+        }
+    }
+    let len = x.len();
+    Beads {
+        x,
+        y,
+        z,
+        r: vec![r; len],
+    }
+}
+
+#[test]
+fn fcc_with_walls_through_lattice_planes_has_every_cell_known() {
+    // The walls x, y, z = 0 and n a are mirror planes of the lattice through lattice points:
+    // a cell is a³/4 inside, halved on a wall, quartered on an edge, an eighth in a corner.
+    // Interior local packing fraction 0.2: free; every cut cell (≥ 0.4) is caged.
+    let n = 4;
+    let r: f64 = 5e-4;
+    let a = (4.0 * 4.0 / 3.0 * PI * r.powi(3) / 0.2).cbrt();
+    let beads = fcc_on_walls(n, a, r);
+    let side = n as f64 * a;
+    let walls = Walls {
+        x_lo: 0.0,
+        x_hi: side,
+        y_lo: 0.0,
+        y_hi: side,
+        z_lo: 0.0,
+        z_hi: side,
+    };
+    let frame = beads.frame(0.0, walls);
+    let v = voronoi_volumes(&frame).unwrap();
+    let full = a * a * a / 4.0;
+    let mut touching = 0;
+    for i in 0..v.len() {
+        let walls_hit = [beads.x[i], beads.y[i], beads.z[i]]
+            .iter()
+            .filter(|&&c| c == 0.0 || c == side)
+            .count();
+        let want = full / f64::from(1u32 << walls_hit);
+        assert!(
+            ((v[i] - want) / want).abs() < 1e-12,
+            "point {i} on {walls_hit} walls: {} vs {want}",
+            v[i]
+        );
+        touching += usize::from(walls_hit > 0);
+    }
+    let caged = caged_fraction(&frame, &v, T_CAGED);
+    assert_eq!(caged, touching as f64 / v.len() as f64);
+    assert!(touching > 0 && touching < v.len());
+}

@@ -3,6 +3,7 @@
 
 use granclust_analysis::{
     AnalysisError, Frame, VOLUME_SUM_TOLERANCE, Walls, volume_sum_error, voronoi_volumes,
+    voronoi_volumes_meshless,
 };
 
 use crate::common::{rest_walls, uniform_beads};
@@ -45,22 +46,26 @@ fn voronoi_volumes_match_voropp_per_cell() {
         radius: &r,
         walls,
     };
-    let got = voronoi_volumes(&frame).unwrap();
-    let mut worst = 0.0_f64;
-    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
-        let rel = ((g - w) / w).abs();
-        worst = worst.max(rel);
+    for (name, got) in [
+        ("clipped", voronoi_volumes(&frame).unwrap()),
+        ("meshless", voronoi_volumes_meshless(&frame).unwrap()),
+    ] {
+        let mut worst = 0.0_f64;
+        for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+            let rel = ((g - w) / w).abs();
+            worst = worst.max(rel);
+            assert!(
+                rel <= PER_CELL_TOL,
+                "{name}, cell {i}: {g} mm³ vs voro++ {w} mm³ (rel {rel:e})"
+            );
+        }
+        let sum: f64 = got.iter().sum();
         assert!(
-            rel <= PER_CELL_TOL,
-            "cell {i}: {g} mm³ vs voro++ {w} mm³ (rel {rel:e})"
+            ((sum - 36000.0) / 36000.0).abs() <= VOLUME_SUM_TOLERANCE,
+            "{name}: sum {sum}"
         );
+        eprintln!("voro++ reference, {name}: worst relative difference per cell {worst:e}");
     }
-    let sum: f64 = got.iter().sum();
-    assert!(
-        ((sum - 36000.0) / 36000.0).abs() <= VOLUME_SUM_TOLERANCE,
-        "sum {sum}"
-    );
-    eprintln!("voro++ reference: worst relative difference per cell {worst:e}");
 }
 
 #[test]
@@ -80,6 +85,18 @@ fn voronoi_cells_fill_the_walls_on_random_frames() {
             "N = {n}: relative error of the sum {err:e}"
         );
         assert!(v.iter().all(|&c| c > 0.0));
+        // Two independent implementations agree cell by cell.
+        let m = voronoi_volumes_meshless(&frame).unwrap();
+        let worst = v
+            .iter()
+            .zip(&m)
+            .map(|(a, b)| ((a - b) / b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= PER_CELL_TOL,
+            "N = {n}: clipped vs meshless {worst:e}"
+        );
+        eprintln!("N = {n}: clipped vs meshless, worst relative difference per cell {worst:e}");
     }
 }
 
@@ -99,17 +116,22 @@ fn bead_outside_the_walls_is_refused_before_the_tessellation() {
 
 #[test]
 fn degenerate_frames_are_errors_not_panics() {
-    // Coincident centres.
+    // Coincident centres: both backends refuse the frame.
     let walls = rest_walls();
     let mut twins = uniform_beads(50, walls, 5);
     (twins.x[1], twins.y[1], twins.z[1]) = (twins.x[0], twins.y[0], twins.z[0]);
-    let e = voronoi_volumes(&twins.frame(0.0, walls));
-    assert!(
-        matches!(e, Err(AnalysisError::VoronoiFailed { .. })),
-        "{e:?}"
-    );
+    let f = twins.frame(0.0, walls);
+    assert!(matches!(
+        voronoi_volumes(&f),
+        Err(AnalysisError::VoronoiVolumeSum { .. })
+    ));
+    assert!(matches!(
+        voronoi_volumes_meshless(&f),
+        Err(AnalysisError::VoronoiFailed { .. })
+    ));
     // A cubic lattice with points exactly on the walls: meshless_voronoi 0.7.2 asserts
-    // ("Degenerate 3-plane intersection") on such co-planar sets.
+    // ("Degenerate 3-plane intersection"), which becomes an error; the clipping backend gives
+    // the exact cells (1, halved on a face, quartered on an edge, an eighth in a corner).
     let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
     for i in 0..=3 {
         for j in 0..=3 {
@@ -137,8 +159,17 @@ fn degenerate_frames_are_errors_not_panics() {
         radius: &r,
         walls,
     };
-    match voronoi_volumes(&frame) {
+    match voronoi_volumes_meshless(&frame) {
         Ok(v) => assert!(volume_sum_error(&frame, &v) <= VOLUME_SUM_TOLERANCE),
         Err(e) => assert!(matches!(e, AnalysisError::VoronoiFailed { .. }), "{e}"),
+    }
+    let v = voronoi_volumes(&frame).unwrap();
+    for i in 0..v.len() {
+        let on_walls = [x[i], y[i], z[i]]
+            .iter()
+            .filter(|&&c| c == 0.0 || c == 3.0)
+            .count();
+        let want = 1.0 / f64::from(1u32 << on_walls);
+        assert!((v[i] - want).abs() < 1e-14, "point {i}: {} vs {want}", v[i]);
     }
 }
