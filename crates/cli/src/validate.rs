@@ -1,10 +1,75 @@
-//! `granclust validate` (work in progress: not yet implemented).
+//! `granclust validate`: runs the physics validation suite of the engine (Hertz
+//! rebound, energy, friction, Newton, neighbours, pistons, determinism, a ten-period
+//! run) and prints one line per check: measured, theory, tolerance, pass/fail.
 
 use std::process::ExitCode;
 
-#[derive(clap::Args, Debug)]
-pub struct Args {}
+use granclust_dem::validation::{self, Check, Criterion};
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("granclust validate is not implemented yet")
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Print the checks as JSON (an array of objects) instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Skip the ten-period N = 5643 run (the slowest check, tens of seconds).
+    #[arg(long)]
+    skip_long: bool,
+}
+
+fn tolerance_text(c: &Check) -> String {
+    match c.criterion {
+        Criterion::Relative => format!("±{} rel", c.tolerance),
+        Criterion::Absolute => format!("±{:e}", c.tolerance),
+        Criterion::Below => "< theory".to_string(),
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut all = Vec::new();
+    for (suite, f) in validation::suites() {
+        if args.skip_long && suite == "ten periods" {
+            continue;
+        }
+        if !args.json {
+            eprintln!("running: {suite} ...");
+        }
+        all.extend(f());
+    }
+    let failed = all.iter().filter(|c| !c.pass).count();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&all)?);
+    } else {
+        let w = all
+            .iter()
+            .map(|c| c.name.chars().count())
+            .max()
+            .unwrap_or(10);
+        println!(
+            "{:<w$}  {:>14}  {:>14}  {:>12}  {:<8} {}",
+            "check", "measured", "theory", "tolerance", "unit", "result"
+        );
+        for c in &all {
+            println!(
+                "{:<w$}  {:>14.6e}  {:>14.6e}  {:>12}  {:<8} {}  ({})",
+                c.name,
+                c.measured,
+                c.theory,
+                tolerance_text(c),
+                c.unit,
+                if c.pass { "PASS" } else { "FAIL" },
+                c.note
+            );
+        }
+        println!(
+            "{} checks, {} passed, {} failed",
+            all.len(),
+            all.len() - failed,
+            failed
+        );
+    }
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }

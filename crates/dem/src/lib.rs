@@ -21,6 +21,7 @@ pub mod error;
 pub mod hertz_theory;
 pub mod insertion;
 pub mod neighbours;
+pub mod validation;
 pub mod world;
 
 pub use config::{Cell, DEFAULT_SEED, DtChoice, Material, PistonMotion, SimConfig, SimSetup};

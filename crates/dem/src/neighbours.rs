@@ -111,6 +111,14 @@ pub struct VerletList {
     pub hist: Vec<[f64; 3]>,
     /// Cutoff 2R + skin used at the last build (m).
     pub cutoff: f64,
+    /// First entry of row i with j > i (the entries a pair is evaluated in).
+    pub upper: Vec<u32>,
+    /// For an entry (i, j) with j < i: the index of the entry (j, i) in row j.
+    pub mirror: Vec<u32>,
+    /// Pair result of entry (i, j), j > i: force on i (N) and torque on each bead (N·m).
+    pub pair_out: Vec<[f64; 6]>,
+    /// Whether entry (i, j), j > i, was touching at the last force evaluation.
+    pub touching: Vec<bool>,
 }
 
 impl VerletList {
@@ -164,9 +172,27 @@ impl VerletList {
                 }
             }
         }
+        let mut upper = Vec::with_capacity(n);
+        let mut mirror = vec![u32::MAX; js.len()];
+        for i in 0..n {
+            let (s, e) = (start[i] as usize, start[i + 1] as usize);
+            let row = &js[s..e];
+            let u = row.partition_point(|&j| (j as usize) < i);
+            upper.push((s + u) as u32);
+            for (q, &j) in row[..u].iter().enumerate() {
+                let (sj, ej) = (start[j as usize] as usize, start[j as usize + 1] as usize);
+                if let Ok(p) = js[sj..ej].binary_search(&(i as u32)) {
+                    mirror[s + q] = (sj + p) as u32;
+                }
+            }
+        }
+        self.pair_out = vec![[0.0; 6]; js.len()];
+        self.touching = vec![false; js.len()];
         self.start = start;
         self.j = js;
         self.hist = hist;
+        self.upper = upper;
+        self.mirror = mirror;
         self.cutoff = cutoff;
     }
 }

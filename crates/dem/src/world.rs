@@ -134,11 +134,19 @@ fn split_each<'a, const K: usize>(
         .collect()
 }
 
+/// Mutable view of one block of list rows for the pair pass.
+struct PairBlock<'a> {
+    first: usize,
+    last: usize,
+    base: usize,
+    hist: &'a mut [[f64; 3]],
+    pair_out: &'a mut [[f64; 6]],
+    touching: &'a mut [bool],
+}
+
 /// Mutable view of one block of beads for the force pass.
 struct ForceBlock<'a> {
     first: usize,
-    hist_base: usize,
-    hist: &'a mut [[f64; 3]],
     wall_hist: &'a mut [[[f64; 3]; 6]],
     wall_touch: &'a mut [u8],
     vel: [&'a mut [f64]; 6],
@@ -358,35 +366,6 @@ impl World {
             .iter()
             .map(|&b| self.list.start[b] as usize)
             .collect();
-        let hists = split_by(&mut self.list.hist, &hist_bounds);
-        let whs = split_by(&mut self.wall_hist, bounds);
-        let wts = split_by(&mut self.wall_touch, bounds);
-        let hns = split_by(&mut self.half_next, bounds);
-        let vels = split_each(&mut self.vel, bounds);
-        let pns = split_each(&mut self.pos_next, bounds);
-        let blocks: Vec<ForceBlock> = hists
-            .into_iter()
-            .zip(whs)
-            .zip(wts)
-            .zip(hns)
-            .zip(vels)
-            .zip(pns)
-            .enumerate()
-            .map(
-                |(bi, (((((hist, wall_hist), wall_touch), half_next), vel), pos_next))| {
-                    ForceBlock {
-                        first: bounds[bi],
-                        hist_base: hist_bounds[bi],
-                        hist,
-                        wall_hist,
-                        wall_touch,
-                        vel,
-                        half_next,
-                        pos_next,
-                    }
-                },
-            )
-            .collect();
         let ctx = ForceCtx {
             k: self.k,
             step: self.step,
@@ -397,10 +376,63 @@ impl World {
             x_ref: &self.x_ref,
             start: &self.list.start,
             nbr: &self.list.j,
+            upper: &self.list.upper,
+            mirror: &self.list.mirror,
+            pair_out: &[],
+            touching: &[],
+        };
+        // Pass 1: every touching pair once (entry (i, j), j > i).
+        let pair_blocks: Vec<PairBlock> = split_by(&mut self.list.hist, &hist_bounds)
+            .into_iter()
+            .zip(split_by(&mut self.list.pair_out, &hist_bounds))
+            .zip(split_by(&mut self.list.touching, &hist_bounds))
+            .enumerate()
+            .map(|(bi, ((hist, pair_out), touching))| PairBlock {
+                first: bounds[bi],
+                last: bounds[bi + 1],
+                base: hist_bounds[bi],
+                hist,
+                pair_out,
+                touching,
+            })
+            .collect();
+        let pair_errors: Vec<Option<StepError>> = pair_blocks
+            .into_par_iter()
+            .map(|b| ctx.run_pairs(b))
+            .collect();
+        // Pass 2: each bead sums its pairs (in row order) and walls, then kicks and drifts.
+        let whs = split_by(&mut self.wall_hist, bounds);
+        let wts = split_by(&mut self.wall_touch, bounds);
+        let hns = split_by(&mut self.half_next, bounds);
+        let vels = split_each(&mut self.vel, bounds);
+        let pns = split_each(&mut self.pos_next, bounds);
+        let blocks: Vec<ForceBlock> = whs
+            .into_iter()
+            .zip(wts)
+            .zip(hns)
+            .zip(vels)
+            .zip(pns)
+            .enumerate()
+            .map(
+                |(bi, ((((wall_hist, wall_touch), half_next), vel), pos_next))| ForceBlock {
+                    first: bounds[bi],
+                    wall_hist,
+                    wall_touch,
+                    vel,
+                    half_next,
+                    pos_next,
+                },
+            )
+            .collect();
+        let ctx = ForceCtx {
+            pair_out: &self.list.pair_out,
+            touching: &self.list.touching,
+            ..ctx
         };
         let outs: Vec<BlockOut> = blocks.into_par_iter().map(|b| ctx.run_block(b)).collect();
         self.next_disp2 = outs.iter().fold(0.0f64, |m, o| m.max(o.max_disp2));
-        match outs.into_iter().find_map(|o| o.error) {
+        let first_pair_error = pair_errors.into_iter().flatten().next();
+        match first_pair_error.or_else(|| outs.into_iter().find_map(|o| o.error)) {
             Some(e) => Err(e),
             None => Ok(()),
         }
@@ -575,12 +607,22 @@ impl World {
             x_ref: &self.x_ref,
             start: &self.list.start,
             nbr: &self.list.j,
+            upper: &self.list.upper,
+            mirror: &self.list.mirror,
+            pair_out: &self.list.pair_out,
+            touching: &self.list.touching,
         };
         let mut out = Vec::new();
         for i in 0..self.len() {
             let s = self.list.start[i] as usize;
             for (e, &j) in self.list.row(i).iter().enumerate() {
-                let mut xi = self.list.hist[s + e];
+                // The history lives in the entry (lower, higher).
+                let q = if (j as usize) > i {
+                    s + e
+                } else {
+                    self.list.mirror[s + e] as usize
+                };
+                let mut xi = self.list.hist[q];
                 if let Some((f, _t, _d)) = ctx.pair(i, j as usize, &mut xi) {
                     out.push((i, j as usize, f));
                 }
@@ -628,6 +670,10 @@ struct ForceCtx<'a> {
     x_ref: &'a [[f64; 3]],
     start: &'a [u32],
     nbr: &'a [u32],
+    upper: &'a [u32],
+    mirror: &'a [u32],
+    pair_out: &'a [[f64; 6]],
+    touching: &'a [bool],
 }
 
 impl ForceCtx<'_> {
@@ -725,13 +771,7 @@ impl ForceCtx<'_> {
 
     /// The first problem of bead i, if any (cold path: re-derives what the hot loop flagged).
     #[cold]
-    fn diagnose(
-        &self,
-        i: usize,
-        f: &[f64; 6],
-        v: &[f64; 6],
-        max_pair: (f64, usize),
-    ) -> Option<StepError> {
+    fn diagnose(&self, i: usize, f: &[f64; 6], v: &[f64; 6]) -> Option<StepError> {
         let k = &self.k;
         let p = [self.pos[0][i], self.pos[1][i], self.pos[2][i]];
         let step = self.step;
@@ -768,15 +808,6 @@ impl ForceCtx<'_> {
                 });
             }
         }
-        if max_pair.0 > k.max_overlap {
-            return Some(StepError::Overlap {
-                step,
-                particle: i,
-                other: format!("particle {}", max_pair.1),
-                overlap: max_pair.0,
-                limit: k.max_overlap,
-            });
-        }
         if !f.iter().all(|c| c.is_finite()) {
             return Some(StepError::NotFinite {
                 step,
@@ -792,6 +823,34 @@ impl ForceCtx<'_> {
             });
         }
         None
+    }
+
+    fn run_pairs(&self, b: PairBlock) -> Option<StepError> {
+        let mut error = None;
+        for i in b.first..b.last {
+            let (u, e) = (self.upper[i] as usize, self.start[i + 1] as usize);
+            for q in u..e {
+                let j = self.nbr[q] as usize;
+                let l = q - b.base;
+                match self.pair(i, j, &mut b.hist[l]) {
+                    Some((f, t, delta)) => {
+                        b.pair_out[l] = [f[0], f[1], f[2], t[0], t[1], t[2]];
+                        b.touching[l] = true;
+                        if delta > self.k.max_overlap && error.is_none() {
+                            error = Some(StepError::Overlap {
+                                step: self.step,
+                                particle: i,
+                                other: format!("particle {j}"),
+                                overlap: delta,
+                                limit: self.k.max_overlap,
+                            });
+                        }
+                    }
+                    None => b.touching[l] = false,
+                }
+            }
+        }
+        error
     }
 
     fn run_block(&self, b: ForceBlock) -> BlockOut {
@@ -812,18 +871,29 @@ impl ForceCtx<'_> {
             let i = b.first + l;
             let p = [self.pos[0][i], self.pos[1][i], self.pos[2][i]];
             let mut f = [g[0], g[1], g[2], 0.0, 0.0, 0.0];
-            let mut max_pair = (0.0f64, usize::MAX);
-            let (s, e) = (self.start[i] as usize, self.start[i + 1] as usize);
-            for q in s..e {
-                let j = self.nbr[q] as usize;
-                let xi = &mut b.hist[q - b.hist_base];
-                if let Some((fp, tp, delta)) = self.pair(i, j, xi) {
+            let (s, u, e) = (
+                self.start[i] as usize,
+                self.upper[i] as usize,
+                self.start[i + 1] as usize,
+            );
+            // Row order (sorted by j): the lower neighbours' pairs, seen from body b…
+            for q in s..u {
+                let m = self.mirror[q] as usize;
+                if self.touching[m] {
+                    let po = &self.pair_out[m];
                     for c in 0..3 {
-                        f[c] += fp[c];
-                        f[3 + c] += tp[c];
+                        f[c] -= po[c];
+                        f[3 + c] += po[3 + c];
                     }
-                    if delta > max_pair.0 {
-                        max_pair = (delta, j);
+                }
+            }
+            // …then the upper ones, from body a.
+            for q in u..e {
+                if self.touching[q] {
+                    let po = &self.pair_out[q];
+                    for c in 0..3 {
+                        f[c] += po[c];
+                        f[3 + c] += po[3 + c];
                     }
                 }
             }
@@ -904,11 +974,10 @@ impl ForceCtx<'_> {
                 d2
             };
             let suspicious = max_wall > k.max_overlap
-                || max_pair.0 > k.max_overlap
                 || !(p[0] + p[1] + p[2]).is_finite()
                 || !(v[0] + v[1] + v[2] + v[3] + v[4] + v[5]).is_finite();
             if suspicious && error.is_none() {
-                error = self.diagnose(i, &f, &v, max_pair);
+                error = self.diagnose(i, &f, &v);
             }
         }
         BlockOut { max_disp2, error }

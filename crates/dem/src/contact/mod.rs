@@ -81,6 +81,10 @@ pub struct PairConstants {
     pub st_coef: f64,
     /// −2 √(5/6) β (dimensionless).
     pub damp: f64,
+    /// γn / δ^{1/4} = −2 √(5/6) β √(2 Y* √R* m*) (kg s⁻¹ m^{-1/4}).
+    pub gn_coef: f64,
+    /// γt / δ^{1/4} = −2 √(5/6) β √(8 G* √R* m*) (kg s⁻¹ m^{-1/4}).
+    pub gt_coef: f64,
     /// Friction coefficient μ.
     pub mu: f64,
     /// Contact law.
@@ -92,6 +96,7 @@ impl PairConstants {
         let y_eff = 1.0 / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus);
         let g_eff = 1.0 / (2.0 * (2.0 - m.poisson_ratio) / m.shear_modulus);
         let sr = r_eff.sqrt();
+        let damp = damping::viscoelastic::damping_prefactor(m.restitution);
         Self {
             r_eff,
             m_eff,
@@ -100,7 +105,9 @@ impl PairConstants {
             kn_coef: 4.0 / 3.0 * y_eff * sr,
             sn_coef: 2.0 * y_eff * sr,
             st_coef: 8.0 * g_eff * sr,
-            damp: damping::viscoelastic::damping_prefactor(m.restitution),
+            damp,
+            gn_coef: damping::viscoelastic::gamma(damp, 2.0 * y_eff * sr, m_eff),
+            gt_coef: damping::viscoelastic::gamma(damp, 8.0 * g_eff * sr, m_eff),
             mu: m.friction,
             law: *law,
         }
@@ -146,7 +153,8 @@ impl ContactLaw {
         let (no, f_n) = match (self.normal, self.damping) {
             (NormalModel::Hertz, DampingModel::Viscoelastic) => {
                 let no = normal::hertz::hertz(pc, delta);
-                let g = damping::viscoelastic::gamma(pc.damp, no.s_n, pc.m_eff);
+                // γn = damp √(Sn m*) with Sn = 2 Y* √(R* δ): = gn_coef · δ^{1/4}.
+                let g = pc.gn_coef * no.quarter_delta;
                 (no, (no.f_elastic + g * vn).max(0.0))
             }
         };
@@ -158,7 +166,8 @@ impl ContactLaw {
         let f_t = match self.tangential {
             TangentialModel::Mindlin => {
                 let s_t = pc.st_coef * no.sqrt_delta;
-                let g_t = damping::viscoelastic::gamma(pc.damp, s_t, pc.m_eff);
+                // γt = damp √(St m*) = gt_coef · δ^{1/4}.
+                let g_t = pc.gt_coef * no.quarter_delta;
                 tangential::mindlin::mindlin(xi, n, vt, s_t, g_t, pc.mu * f_n, dt).f_t
             }
         };

@@ -12,6 +12,8 @@ pub struct NormalOut {
     pub s_n: f64,
     /// √δ (m^{1/2}), reused by the tangential piece.
     pub sqrt_delta: f64,
+    /// δ^{1/4} (m^{1/4}), for the damping coefficients (γ ∝ √S ∝ δ^{1/4}).
+    pub quarter_delta: f64,
 }
 
 /// Hertz force at overlap `delta` (m) > 0.
@@ -22,6 +24,7 @@ pub fn hertz(pc: &PairConstants, delta: f64) -> NormalOut {
         f_elastic: pc.kn_coef * delta * sqrt_delta,
         s_n: pc.sn_coef * sqrt_delta,
         sqrt_delta,
+        quarter_delta: sqrt_delta.sqrt(),
     }
 }
 

@@ -1,0 +1,5 @@
+//! Physics and end-to-end tests of the engine (one integration binary).
+//! Each module asserts the checks of `granclust_dem::validation` against theory.
+
+mod bad_input;
+mod validation_suite;
