@@ -1,0 +1,401 @@
+//! The dataset table: the inputs (N, A, θ/π) and the regression targets, read from CSV with validation.
+//!
+//! Two schemas are recognised by their header:
+//! - a granclust dataset (SPEC §3): `n_particles, amplitude_mm, phase_shift_pi, delta_min, phi_caged`
+//!   (+ optional `label_ks`, `label_caging`, checked against the targets; other columns are ignored);
+//! - a synthetic reference set (`../shared/reference/ml/`): `N, A, theta, y` with θ in **radians**,
+//!   converted here to θ/π so that every model sees the same inputs whatever the schema.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Criterion, MlError};
+
+/// Names of the three inputs, in the order of [`Table::x`].
+pub const FEATURES: [&str; 3] = ["n_particles", "amplitude_mm", "phase_shift_pi"];
+/// Columns a granclust dataset must have.
+pub const DATASET_REQUIRED: [&str; 5] = [
+    "n_particles",
+    "amplitude_mm",
+    "phase_shift_pi",
+    "delta_min",
+    "phi_caged",
+];
+/// Columns a synthetic reference set must have.
+pub const SYNTHETIC_REQUIRED: [&str; 4] = ["N", "A", "theta", "y"];
+/// The θ/π values of the KS subset of the reference study (SPEC §3).
+pub const KS_SUBSET_PHASES: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
+/// The θ/π values of the full 9-θ grid (SPEC §3).
+pub const FULL_GRID_PHASES: [f64; 9] = [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0];
+/// Tolerance when comparing θ/π to grid values.
+const PHASE_MATCH_TOL: f64 = 1e-6;
+/// Resolution of the key that groups replicated rows of the same point (in the inputs' units).
+const POINT_KEY_RESOLUTION: f64 = 1e-6;
+
+/// Which header the table was read with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Schema {
+    /// A granclust dataset (SPEC §3 columns).
+    Dataset,
+    /// A synthetic reference set (`N, A, theta, y`).
+    Synthetic,
+}
+
+/// A validated dataset: inputs and the targets of every criterion it carries.
+#[derive(Debug, Clone)]
+pub struct Table {
+    /// The file it was read from.
+    pub path: PathBuf,
+    /// FNV-1a 64-bit hash of the file's bytes (provenance, not security), as 16 hex digits.
+    pub hash: String,
+    /// The schema recognised from the header.
+    pub schema: Schema,
+    /// Inputs per row: [N, A (mm), θ/π].
+    pub x: Vec<[f64; 3]>,
+    /// Regression targets per criterion present in the file.
+    pub targets: Vec<(Criterion, Vec<f64>)>,
+}
+
+/// FNV-1a 64-bit hash (Fowler–Noll–Vo), used to identify the training file in a bundle.
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let mut h = OFFSET;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(PRIME);
+    }
+    format!("{h:016x}")
+}
+
+impl Table {
+    /// Reads and validates a dataset CSV (either schema).
+    pub fn read_csv(path: impl AsRef<Path>) -> Result<Table, MlError> {
+        let path = path.as_ref().to_path_buf();
+        let bytes = std::fs::read(&path).map_err(|e| MlError::io(&path, e))?;
+        Self::from_csv_bytes(&path, &bytes)
+    }
+
+    /// Parses CSV bytes; `path` is used in messages only.
+    pub fn from_csv_bytes(path: &Path, bytes: &[u8]) -> Result<Table, MlError> {
+        let csv_err = |e: csv::Error| MlError::Csv {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(bytes);
+        let header: Vec<String> = reader
+            .headers()
+            .map_err(csv_err)?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let col = |name: &str| header.iter().position(|h| h == name);
+        let schema = if col("n_particles").is_some() || col("N").is_none() {
+            Schema::Dataset
+        } else {
+            Schema::Synthetic
+        };
+        let required: &[&str] = match schema {
+            Schema::Dataset => &DATASET_REQUIRED,
+            Schema::Synthetic => &SYNTHETIC_REQUIRED,
+        };
+        let missing: Vec<String> = required
+            .iter()
+            .filter(|c| col(c).is_none())
+            .map(|c| c.to_string())
+            .collect();
+        if !missing.is_empty() {
+            return Err(MlError::MissingColumn {
+                path: path.to_path_buf(),
+                missing,
+            });
+        }
+        let idx: Vec<usize> = required.iter().map(|c| col(c).unwrap_or(0)).collect();
+        let labels: Vec<(Criterion, Option<usize>)> = match schema {
+            Schema::Dataset => vec![
+                (Criterion::Ks, col("label_ks")),
+                (Criterion::Caging, col("label_caging")),
+            ],
+            Schema::Synthetic => vec![(Criterion::Synthetic, None)],
+        };
+        let mut x = Vec::new();
+        let mut targets: Vec<Vec<f64>> = vec![Vec::new(); labels.len()];
+        for (r, record) in reader.records().enumerate() {
+            let record = record.map_err(csv_err)?;
+            let row = r + 1;
+            let line = record.position().map_or(row + 1, |p| p.line() as usize);
+            let cell = |c: usize| -> Result<f64, MlError> {
+                let raw = record.get(c).unwrap_or("");
+                let bad = |why: &str| MlError::BadCell {
+                    path: path.to_path_buf(),
+                    row,
+                    line,
+                    column: header[c].clone(),
+                    value: raw.to_string(),
+                    why: why.to_string(),
+                };
+                let v: f64 = raw.parse().map_err(|_| bad("is not a number"))?;
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(bad("is not finite (NaN or infinite cells are not allowed)"))
+                }
+            };
+            let n = cell(idx[0])?;
+            let a = cell(idx[1])?;
+            let third = cell(idx[2])?;
+            let phase_pi = match schema {
+                Schema::Dataset => third,
+                Schema::Synthetic => third / std::f64::consts::PI,
+            };
+            let range_err = |c: usize, why: &str| MlError::BadCell {
+                path: path.to_path_buf(),
+                row,
+                line,
+                column: header[c].clone(),
+                value: record.get(c).unwrap_or("").to_string(),
+                why: why.to_string(),
+            };
+            if n < 1.0 {
+                return Err(range_err(idx[0], "must be a particle count ≥ 1"));
+            }
+            if a <= 0.0 {
+                return Err(range_err(idx[1], "must be an amplitude > 0 (mm)"));
+            }
+            if !(0.0..=2.0).contains(&phase_pi) {
+                return Err(range_err(
+                    idx[2],
+                    "must be a phase shift in [0, 2π] (θ/π in [0, 2])",
+                ));
+            }
+            x.push([n, a, phase_pi]);
+            for (k, (crit, label_col)) in labels.iter().enumerate() {
+                let t = cell(idx[3 + k])?;
+                if let Some(lc) = label_col {
+                    let raw = record.get(*lc).unwrap_or("").to_ascii_lowercase();
+                    let label = match raw.as_str() {
+                        "1" | "1.0" | "cluster" | "true" => Some(true),
+                        "0" | "0.0" | "gas" | "false" => Some(false),
+                        "" => None,
+                        _ => return Err(range_err(*lc, "must be 1 (cluster) or 0 (gas)")),
+                    };
+                    if let Some(label) = label
+                        && label != crit.is_cluster(t)
+                    {
+                        return Err(range_err(
+                            *lc,
+                            &format!(
+                                "contradicts {} = {t} (the label must follow {})",
+                                crit.target(),
+                                crit.rule()
+                            ),
+                        ));
+                    }
+                }
+                targets[k].push(t);
+            }
+        }
+        if x.is_empty() {
+            return Err(MlError::Dataset(format!(
+                "{}: no data rows after the header",
+                path.display()
+            )));
+        }
+        Ok(Table {
+            path: path.to_path_buf(),
+            hash: fnv1a64(bytes),
+            schema,
+            x,
+            targets: labels.into_iter().map(|(c, _)| c).zip(targets).collect(),
+        })
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when the table has no rows (never, for a table from [`Table::read_csv`]).
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// The criteria this table carries, in file order.
+    pub fn criteria(&self) -> Vec<Criterion> {
+        self.targets.iter().map(|(c, _)| *c).collect()
+    }
+
+    /// The target column of a criterion.
+    pub fn target(&self, criterion: Criterion) -> Result<&[f64], MlError> {
+        self.targets
+            .iter()
+            .find(|(c, _)| *c == criterion)
+            .map(|(_, v)| v.as_slice())
+            .ok_or_else(|| MlError::Unknown {
+                what: format!("criterion for this {:?} table", self.schema),
+                name: criterion.id().into(),
+                known: self
+                    .criteria()
+                    .iter()
+                    .map(|c| c.id())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
+    /// True when every θ/π of the full 9-value grid occurs in the table.
+    pub fn has_full_phase_grid(&self) -> bool {
+        FULL_GRID_PHASES
+            .iter()
+            .all(|p| self.x.iter().any(|x| (x[2] - p).abs() < PHASE_MATCH_TOL))
+    }
+
+    /// The rows a criterion's study uses: for KS, the θ/π ∈ {0, .25, .5, .75, 1} subset when the full
+    /// 9-θ grid is present (as in the reference study) unless `all_rows`; every row otherwise.
+    pub fn rows_for(&self, criterion: Criterion, all_rows: bool) -> Vec<usize> {
+        let subset = criterion == Criterion::Ks && !all_rows && self.has_full_phase_grid();
+        (0..self.len())
+            .filter(|&i| {
+                !subset
+                    || KS_SUBSET_PHASES
+                        .iter()
+                        .any(|p| (self.x[i][2] - p).abs() < PHASE_MATCH_TOL)
+            })
+            .collect()
+    }
+
+    /// Groups rows by parameter point (N, A, θ/π): replicated seeds of one point form one group.
+    /// Groups are in order of first appearance; rows inside a group in file order.
+    pub fn points(&self, rows: &[usize]) -> Vec<Vec<usize>> {
+        let mut index: HashMap<[i64; 3], usize> = HashMap::new();
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for &r in rows {
+            let key = self.x[r].map(|v| (v / POINT_KEY_RESOLUTION).round() as i64);
+            let g = *index.entry(key).or_insert_with(|| {
+                groups.push(Vec::new());
+                groups.len() - 1
+            });
+            groups[g].push(r);
+        }
+        groups
+    }
+
+    /// The (min, max) of each input over `rows`: the training domain.
+    pub fn domain(&self, rows: &[usize]) -> [[f64; 2]; 3] {
+        let mut d = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
+        for &r in rows {
+            for k in 0..3 {
+                d[k][0] = d[k][0].min(self.x[r][k]);
+                d[k][1] = d[k][1].max(self.x[r][k]);
+            }
+        }
+        d
+    }
+}
+
+/// The seed-to-seed scatter of a target over replicated points: the pooled within-point standard
+/// deviation `sqrt(Σ_p Σ_i (y_pi − ȳ_p)² / Σ_p (n_p − 1))`, over points with ≥ 2 rows.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct NoiseFloor {
+    /// Pooled standard deviation, in the target's unit.
+    pub sigma: f64,
+    /// Number of replicated points it is estimated from.
+    pub replicated_points: usize,
+    /// Total rows in those points.
+    pub rows: usize,
+}
+
+impl NoiseFloor {
+    /// Estimates the noise floor of `target` over `rows`; `None` when no point is replicated.
+    pub fn estimate(table: &Table, target: &[f64], rows: &[usize]) -> Option<NoiseFloor> {
+        let mut ss = 0.0;
+        let mut dof = 0usize;
+        let mut points = 0usize;
+        let mut n_rows = 0usize;
+        for g in table.points(rows).iter().filter(|g| g.len() >= 2) {
+            let mean = g.iter().map(|&r| target[r]).sum::<f64>() / g.len() as f64;
+            ss += g.iter().map(|&r| (target[r] - mean).powi(2)).sum::<f64>();
+            dof += g.len() - 1;
+            points += 1;
+            n_rows += g.len();
+        }
+        (points > 0).then(|| NoiseFloor {
+            sigma: (ss / dof as f64).sqrt(),
+            replicated_points: points,
+            rows: n_rows,
+        })
+    }
+}
+
+/// Reads a grid of points to predict: a CSV with columns `n_particles, amplitude_mm,
+/// phase_shift_pi` (other columns ignored). Returns [N, A (mm), θ/π] per row.
+pub fn read_points(path: impl AsRef<Path>) -> Result<Vec<[f64; 3]>, MlError> {
+    let path = path.as_ref();
+    let bytes = std::fs::read(path).map_err(|e| MlError::io(path, e))?;
+    let csv_err = |e: csv::Error| MlError::Csv {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(bytes.as_slice());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(csv_err)?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let idx: Vec<Option<usize>> = FEATURES
+        .iter()
+        .map(|f| header.iter().position(|h| h == f))
+        .collect();
+    let missing: Vec<String> = FEATURES
+        .iter()
+        .zip(&idx)
+        .filter(|(_, i)| i.is_none())
+        .map(|(f, _)| f.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(MlError::MissingColumn {
+            path: path.to_path_buf(),
+            missing,
+        });
+    }
+    let mut points = Vec::new();
+    for (r, record) in reader.records().enumerate() {
+        let record = record.map_err(csv_err)?;
+        let row = r + 1;
+        let line = record.position().map_or(row + 1, |p| p.line() as usize);
+        let mut p = [0.0; 3];
+        for (k, i) in idx.iter().enumerate() {
+            let c = i.unwrap_or(0);
+            let raw = record.get(c).unwrap_or("");
+            let v: f64 = raw.parse().map_err(|_| MlError::BadCell {
+                path: path.to_path_buf(),
+                row,
+                line,
+                column: header[c].clone(),
+                value: raw.into(),
+                why: "is not a number".into(),
+            })?;
+            if !v.is_finite() {
+                return Err(MlError::BadCell {
+                    path: path.to_path_buf(),
+                    row,
+                    line,
+                    column: header[c].clone(),
+                    value: raw.into(),
+                    why: "is not finite".into(),
+                });
+            }
+            p[k] = v;
+        }
+        points.push(p);
+    }
+    Ok(points)
+}
