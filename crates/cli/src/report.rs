@@ -5,9 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
+use granclust_ml::bundle::Bundle;
 use granclust_report::{
-    DEFAULT_PHASE_PI, FrameInput, PistonSource, ReportError, StudyReportInput,
-    write_frame_snapshot, write_run_report, write_study_report,
+    DEFAULT_PHASE_PI, FrameInput, GridPredictor, PistonSource, ReportError, StudyReportInput,
+    write_frame_snapshot, write_run_report, write_study_report_with,
 };
 
 use crate::error::bad_input;
@@ -58,6 +59,41 @@ pub struct Args {
     out: PathBuf,
 }
 
+/// The study's model bundle (`DIR/models/`) as a full-grid predictor for the phase maps: its
+/// regressors were fitted on one split (`trained_on`), so only that split's maps use them.
+struct BundlePredictor(Bundle);
+
+impl GridPredictor for BundlePredictor {
+    fn predict(
+        &self,
+        criterion: &str,
+        split: &str,
+        points: &[[f64; 3]],
+    ) -> Option<Vec<(String, Vec<f64>)>> {
+        let entry = self.0.manifest.criteria.iter().find(|c| {
+            let serde_name = serde_json::to_value(c.criterion).ok();
+            (c.criterion.id() == criterion
+                || serde_name.as_ref().and_then(|v| v.as_str()) == Some(criterion))
+                && c.trained_on.id() == split
+        })?;
+        let mut out = Vec::new();
+        for m in &entry.regressors {
+            match self
+                .0
+                .regressor(entry, &m.id)
+                .and_then(|r| r.predict(points))
+            {
+                Ok(values) => out.push((m.name.clone(), values)),
+                Err(e) => {
+                    eprintln!("warning: phase map without model {}: {e}", m.id);
+                    return None;
+                }
+            }
+        }
+        Some(out)
+    }
+}
+
 /// Maps a report error to a bad-input error (exit 2) when the user's input is at fault.
 fn classify(err: ReportError) -> anyhow::Error {
     let input_missing = matches!(&err, ReportError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound);
@@ -88,15 +124,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         } else {
             dir.clone()
         };
+        // Full-grid phase maps where the study's model bundle is beside results.json.
+        let bundle = results
+            .parent()
+            .and_then(|d| Bundle::open(d).ok())
+            .map(BundlePredictor);
         let input = StudyReportInput {
             results,
             dataset: args.dataset.clone(),
             phase_pi: args.phase_pi,
             commands: vec![command],
         };
-        let (doc, files) = write_study_report(&input, &args.out)
-            .map_err(classify)
-            .context("granclust report --results")?;
+        let (doc, files) = write_study_report_with(
+            &input,
+            &args.out,
+            bundle.as_ref().map(|b| b as &dyn GridPredictor),
+        )
+        .map_err(classify)
+        .context("granclust report --results")?;
         println!(
             "wrote {} and {} ({} figures)",
             files.html.display(),

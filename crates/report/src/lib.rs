@@ -42,5 +42,6 @@ pub use roc::{RocCurve, RocData};
 pub use run_report::write_run_report;
 pub use snapshot::{SNAPSHOT_PX_PER_MM, Snapshot};
 pub use study_report::{
-    DEFAULT_PHASE_PI, FIGURES_DIR, StudyReportInput, criterion_scale, write_study_report,
+    DEFAULT_PHASE_PI, FIGURES_DIR, GridPredictor, StudyReportInput, criterion_scale,
+    write_study_report, write_study_report_with,
 };

@@ -28,6 +28,8 @@ const BAR_COLUMN: u32 = 150;
 const FILL_SUBDIVISION: usize = 6;
 /// Colour of cells with a missing corner value.
 const MISSING: RGBColor = RGBColor(200, 200, 200);
+/// Half side of the square marking a grid point with a value (px).
+const NODE_MARK: i32 = 4;
 /// Distance of the "gas"/"cluster" labels from the plot border (px).
 const LABEL_INSET: f64 = 6.0;
 
@@ -190,8 +192,7 @@ fn draw_title_band<DB: DrawingBackend>(
             .ctx()?;
         x += 52 + 9 * label.chars().count() as i32 + 40;
     }
-    let note =
-        "colour: blue = gas side, white = threshold, red = cluster side; dots = simulated points";
+    let note = "colour: blue = gas side, white = threshold, red = cluster side; squares = grid points with a value; grey = no value";
     band.draw(&Text::new(note, (x, key_y - 8), text(14.0)))
         .ctx()?;
     Ok(())
@@ -306,16 +307,32 @@ fn draw_panel<DB: DrawingBackend>(
                 .ctx()?;
         }
     }
-    // Simulated points (only where the true grid has a value).
-    let mut dots = Vec::new();
+    // Every grid point with a value: a square in its own colour, so that sparse grids (the test
+    // rows of a random split) still show each value.
+    let mut marks = Vec::new();
     for (j, &y) in ys.iter().enumerate() {
         for (i, &x) in xs.iter().enumerate() {
-            if data.true_grid[j][i].is_finite() {
-                dots.push(Circle::new((x, y), 2, BLACK.mix(0.55).filled()));
+            let v = grid[j][i];
+            if v.is_finite() {
+                let c = map.colour(v);
+                marks.push(
+                    EmptyElement::at((x, y))
+                        + Rectangle::new(
+                            [(-NODE_MARK, -NODE_MARK), (NODE_MARK, NODE_MARK)],
+                            c.filled(),
+                        ),
+                );
+                marks.push(
+                    EmptyElement::at((x, y))
+                        + Rectangle::new(
+                            [(-NODE_MARK, -NODE_MARK), (NODE_MARK, NODE_MARK)],
+                            BLACK.mix(0.6).stroke_width(1),
+                        ),
+                );
             }
         }
     }
-    chart.draw_series(dots).ctx()?;
+    chart.draw_series(marks).ctx()?;
     draw_state_labels(&mut chart, xs, ys, grid, map)
 }
 

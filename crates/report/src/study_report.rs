@@ -86,11 +86,35 @@ pub struct StudyReportInput {
     pub commands: Vec<String>,
 }
 
+/// Predictions of fitted models on arbitrary points, for full-grid phase maps (the binary
+/// implements it with the model bundle; this crate never links the ML crate).
+pub trait GridPredictor {
+    /// Every regressor fitted for `criterion` (`ks`, `caging`) on `split` (`interpolation`,
+    /// `extrapolation-n`, `extrapolation-a`), evaluated at `points` ([N, A (mm), θ/π]):
+    /// `(model name, one value per point)`. `None` when no such models are available.
+    fn predict(
+        &self,
+        criterion: &str,
+        split: &str,
+        points: &[[f64; 3]],
+    ) -> Option<Vec<(String, Vec<f64>)>>;
+}
+
 /// Draws every figure of the study into `out/figures/` and writes `out/index.html` and
-/// `out/index.md`. Returns the document and its files.
+/// `out/index.md`. Returns the document and its files. Phase maps show the test-row predictions.
 pub fn write_study_report(
     input: &StudyReportInput,
     out: &Path,
+) -> Result<(Document, DocumentFiles), ReportError> {
+    write_study_report_with(input, out, None)
+}
+
+/// As [`write_study_report`]; where `predictor` has models for a criterion and split, that
+/// split's phase map shows their predictions on the whole (N, A) grid.
+pub fn write_study_report_with(
+    input: &StudyReportInput,
+    out: &Path,
+    predictor: Option<&dyn GridPredictor>,
 ) -> Result<(Document, DocumentFiles), ReportError> {
     let study = StudyView::read(&input.results)?;
     let figures_dir = out.join(FIGURES_DIR);
@@ -143,6 +167,7 @@ pub fn write_study_report(
                 rows.as_deref(),
                 input.phase_pi,
                 &figures_dir,
+                predictor,
             )?);
         }
     }
@@ -227,6 +252,7 @@ fn split_section(
     rows: Option<&[DatasetRow]>,
     phase_pi: f64,
     figures_dir: &Path,
+    predictor: Option<&dyn GridPredictor>,
 ) -> Result<Section, ReportError> {
     let scale = criterion_scale(&criterion.criterion);
     let split_name = split_title(&split.split);
@@ -402,12 +428,19 @@ fn split_section(
             files,
         });
     }
-    if let Some(map) = rows.and_then(|rows| study_map(criterion, split, rows, phase_pi, &scale)) {
+    if let Some((map, full)) =
+        rows.and_then(|rows| study_map(criterion, split, rows, phase_pi, &scale, predictor))
+    {
         let files = save_figure(&map, figures_dir, &format!("{stem}-map"))?;
+        let what = if full {
+            "each regressor's prediction on the whole grid (the fitted models of the bundle)"
+        } else {
+            "each regressor's predictions at the test points of this split (grey: no test point; the bundle's \
+             models give full-grid maps for the split they were trained on)"
+        };
         s.figures.push(FigureEntry {
             caption: format!(
-                "Phase diagram at θ = {phase_pi:.3}π: simulation and each regressor's test-set predictions (grey: no test point there; \
-                 a full-grid prediction needs the model bundle)."
+                "Phase diagram at θ = {phase_pi:.3}π: the simulated criterion and {what}."
             ),
             files,
         });
@@ -415,51 +448,76 @@ fn split_section(
     Ok(s)
 }
 
-/// The phase map of one split: the true grid from the dataset, each regressor's test-row
-/// predictions on the same grid (NaN where the node is not a test row at this θ).
+/// The phase map of one split: the true grid from the dataset and, per regressor, the
+/// predictor's full-grid values when it has them (flag `true`), else the test-row predictions
+/// on the same grid (NaN where the node is not a test row at this θ).
 fn study_map(
     criterion: &CriterionView,
     split: &SplitView,
     rows: &[DatasetRow],
     phase_pi: f64,
     scale: &MapCriterion,
-) -> Option<MapData> {
+    predictor: Option<&dyn GridPredictor>,
+) -> Option<(MapData, bool)> {
     let truth = phase_grid(rows, phase_pi, value_of(&criterion.criterion))?;
     let tol = 1e-6;
-    let predicted_grids = split
-        .regression
+    let points: Vec<[f64; 3]> = truth
+        .a_values_mm
         .iter()
-        .map(|r| {
-            let mut sums = vec![vec![(0.0, 0usize); truth.n_values.len()]; truth.a_values_mm.len()];
-            for t in r
-                .test_rows
-                .iter()
-                .filter(|t| (t.x[2] - phase_pi).abs() < tol && t.predicted.is_finite())
-            {
-                let i = truth
-                    .n_values
-                    .iter()
-                    .position(|&n| (n - t.x[0]).abs() < tol);
-                let j = truth
-                    .a_values_mm
-                    .iter()
-                    .position(|&a| (a - t.x[1]).abs() < tol);
-                if let (Some(i), Some(j)) = (i, j) {
-                    sums[j][i].0 += t.predicted;
-                    sums[j][i].1 += 1;
-                }
-            }
-            let grid = sums
-                .iter()
-                .map(|row| {
-                    row.iter()
-                        .map(|&(s, c)| if c > 0 { s / c as f64 } else { f64::NAN })
-                        .collect()
-                })
-                .collect();
-            (r.name.clone(), grid)
-        })
+        .flat_map(|&a| truth.n_values.iter().map(move |&n| [n, a, phase_pi]))
         .collect();
+    let full: Option<Vec<(String, Vec<Vec<f64>>)>> = predictor
+        .and_then(|p| p.predict(&criterion.criterion, &split.split, &points))
+        .filter(|models| !models.is_empty() && models.iter().all(|(_, v)| v.len() == points.len()))
+        .map(|models| {
+            models
+                .into_iter()
+                .map(|(name, v)| {
+                    (
+                        name,
+                        v.chunks(truth.n_values.len()).map(|r| r.to_vec()).collect(),
+                    )
+                })
+                .collect()
+        });
+    let is_full = full.is_some();
+    let predicted_grids = full.unwrap_or_else(|| {
+        split
+            .regression
+            .iter()
+            .map(|r| {
+                let mut sums =
+                    vec![vec![(0.0, 0usize); truth.n_values.len()]; truth.a_values_mm.len()];
+                for t in r
+                    .test_rows
+                    .iter()
+                    .filter(|t| (t.x[2] - phase_pi).abs() < tol && t.predicted.is_finite())
+                {
+                    let i = truth
+                        .n_values
+                        .iter()
+                        .position(|&n| (n - t.x[0]).abs() < tol);
+                    let j = truth
+                        .a_values_mm
+                        .iter()
+                        .position(|&a| (a - t.x[1]).abs() < tol);
+                    if let (Some(i), Some(j)) = (i, j) {
+                        sums[j][i].0 += t.predicted;
+                        sums[j][i].1 += 1;
+                    }
+                }
+                let grid = sums
+                    .iter()
+                    .map(|row| {
+                        row.iter()
+                            .map(|&(s, c)| if c > 0 { s / c as f64 } else { f64::NAN })
+                            .collect()
+                    })
+                    .collect();
+                (r.name.clone(), grid)
+            })
+            .collect()
+    });
     // Training edge: the largest trained value below the smallest tested value.
     let edge = |axis: usize, grid_values: &[f64]| -> Option<f64> {
         let tested = split
@@ -480,7 +538,7 @@ fn study_map(
         "extrapolation-a" => edge(1, &truth.a_values_mm).map(TrainingEdge::MaxAmplitudeMm),
         _ => None,
     };
-    Some(MapData {
+    let map = MapData {
         title: format!(
             "{} at θ = {phase_pi:.2}π · {}",
             scale.symbol,
@@ -492,5 +550,6 @@ fn study_map(
         true_grid: truth.values,
         predicted_grids,
         training_edge,
-    })
+    };
+    Some((map, is_full))
 }

@@ -4,8 +4,8 @@ use std::path::Path;
 
 use granclust_report::gallery::{reference_a_values_mm, reference_n_values, synthetic_delta_min};
 use granclust_report::{
-    FrameInput, PistonSource, StudyReportInput, write_frame_snapshot, write_run_report,
-    write_study_report,
+    FrameInput, GridPredictor, PistonSource, StudyReportInput, write_frame_snapshot,
+    write_run_report, write_study_report, write_study_report_with,
 };
 use serde_json::json;
 
@@ -219,4 +219,60 @@ fn study_report_rejects_a_file_that_is_not_results_json() {
     };
     let err = write_study_report(&input, &dir.path().join("out")).unwrap_err();
     assert!(err.is_bad_input(), "{err}");
+}
+
+/// A stand-in for the model bundle: one model, the synthetic field shifted by 0.01, fitted on
+/// the extrapolation-in-N split of the KS criterion only.
+struct ShiftedField;
+
+impl GridPredictor for ShiftedField {
+    fn predict(
+        &self,
+        criterion: &str,
+        split: &str,
+        points: &[[f64; 3]],
+    ) -> Option<Vec<(String, Vec<f64>)>> {
+        (criterion == "ks" && split == "extrapolation-n").then(|| {
+            vec![(
+                "shifted field".to_string(),
+                points
+                    .iter()
+                    .map(|p| synthetic_delta_min(p[0], p[1]) + 0.01)
+                    .collect(),
+            )]
+        })
+    }
+}
+
+#[test]
+fn phase_map_uses_full_grid_predictions_where_the_predictor_has_them() {
+    let dir = tempfile::tempdir().unwrap();
+    write_dataset(&dir.path().join("dataset.csv"));
+    write_results(&dir.path().join("results.json"), "dataset.csv");
+    let input = StudyReportInput {
+        results: dir.path().join("results.json"),
+        dataset: None,
+        phase_pi: 1.0,
+        commands: vec![],
+    };
+    let out = dir.path().join("report");
+    let (doc, _) = write_study_report_with(&input, &out, Some(&ShiftedField)).unwrap();
+    let map = doc
+        .figures()
+        .find(|f| f.files.png.ends_with("ks-extrapolation-n-map.png"))
+        .unwrap();
+    assert!(map.caption.contains("on the whole grid"), "{}", map.caption);
+    let svg = std::fs::read_to_string(&map.files.svg).unwrap();
+    assert!(svg.contains("shifted field"));
+    // Without a predictor the same map falls back to the test rows.
+    let (doc, _) = write_study_report(&input, &dir.path().join("plain")).unwrap();
+    let map = doc
+        .figures()
+        .find(|f| f.files.png.ends_with("ks-extrapolation-n-map.png"))
+        .unwrap();
+    assert!(
+        map.caption.contains("at the test points"),
+        "{}",
+        map.caption
+    );
 }
