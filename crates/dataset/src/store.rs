@@ -163,10 +163,19 @@ pub fn host_name() -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
-/// Whether process `pid` exists on this host (`/proc/PID`, else `kill -0`).
+/// Whether process `pid` runs on this host: `/proc/PID/stat` exists and is not a
+/// zombie (a killed process that nobody reaped, as in a container without init);
+/// without `/proc`, `kill -0`.
 pub fn pid_alive(pid: u32) -> bool {
     if Path::new("/proc/self").exists() {
-        return Path::new(&format!("/proc/{pid}")).exists();
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
+            return false;
+        };
+        // "PID (COMM) STATE ...": COMM may hold spaces and parentheses.
+        let state = stat
+            .rfind(')')
+            .and_then(|i| stat[i + 1..].split_whitespace().next());
+        return !matches!(state, Some("Z" | "X" | "x"));
     }
     std::process::Command::new("kill")
         .args(["-0", &pid.to_string()])
@@ -491,4 +500,28 @@ pub fn point_state(dir: &Path, p: &GridPoint) -> Result<PointState, SweepError> 
     Ok(PointState::Missing {
         interrupted: matches!(lock, LockState::Stale(_)),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_exited_but_unreaped_process_counts_as_dead() {
+        assert!(pid_alive(std::process::id()));
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let pid = child.id();
+        // Not reaped yet: a zombie until `wait`. Poll until it has exited.
+        let mut dead = false;
+        for _ in 0..1000 {
+            if !pid_alive(pid) {
+                dead = true;
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        assert!(dead, "pid {pid} still counted alive after it exited");
+        child.wait().unwrap();
+        assert!(!pid_alive(pid));
+    }
 }
