@@ -1,9 +1,9 @@
 //! Voronoi speed at N = 5643 against voro++ on the same frame (`cargo run --release --example
 //! voronoi_timing -- OUT_DIR`): writes `OUT_DIR/frame_<i>.txt` (id x y z in mm, the voro++ input),
-//! times meshless_voronoi on 1 and 2 rayon threads (median of the repetitions), and the profiles
+//! times `voronoi_volumes` on 1 and 2 rayon threads (median of the repetitions), and the profiles
 //! and caging parts of `add_frame`. Time voro++ on the same files with
 //! `voro++ -c "%i %v" -20 20 -15 15 -15 15 OUT_DIR/frame_<i>.txt`; compare the volumes with
-//! `OUT_DIR/frame_<i>.meshless` (id volume in mm³).
+//! `OUT_DIR/frame_<i>.granclust` (id volume in mm³).
 
 #[path = "hard_spheres.rs"]
 mod hard_spheres;
@@ -158,7 +158,7 @@ fn main() {
         }
         let v = voronoi_volumes(&b.frame(0.0, walls)).unwrap();
         let mut f = std::io::BufWriter::new(
-            std::fs::File::create(format!("{out}/frame_{i}.meshless")).unwrap(),
+            std::fs::File::create(format!("{out}/frame_{i}.granclust")).unwrap(),
         );
         for (j, vol) in v.iter().enumerate() {
             writeln!(f, "{j} {:.17e}", vol * 1e9).unwrap();
@@ -181,7 +181,7 @@ fn main() {
             }
         });
         println!(
-            "meshless_voronoi N = {n}, {threads} thread(s): median {:.1} ms/frame (min {:.1})",
+            "voronoi_volumes (cell clipping) N = {n}, {threads} thread(s): median {:.1} ms/frame (min {:.1})",
             1e3 * median(times.clone()),
             1e3 * times.iter().cloned().fold(f64::MAX, f64::min)
         );

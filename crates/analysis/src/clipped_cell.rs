@@ -93,8 +93,9 @@ impl Cell {
     }
 
     /// Keeps the part with `p·v ≤ |p|²/2`: the bisector plane of the bead (origin) and a
-    /// neighbour at relative position `p`. A vertex exactly on the plane stays.
-    fn clip(&mut self, p: [f64; 3]) {
+    /// neighbour at relative position `p`. A vertex exactly on the plane stays. Returns whether
+    /// the plane cut the cell.
+    fn clip(&mut self, p: [f64; 3]) -> bool {
         let half = 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
         self.dist.clear();
         let mut any_out = false;
@@ -104,7 +105,7 @@ impl Cell {
             self.dist.push(d);
         }
         if !any_out {
-            return;
+            return false;
         }
         self.new_verts.clear();
         self.map.clear();
@@ -192,6 +193,7 @@ impl Cell {
         std::mem::swap(&mut self.verts, &mut self.new_verts);
         std::mem::swap(&mut self.face_start, &mut self.new_start);
         std::mem::swap(&mut self.face_verts, &mut self.new_face_verts);
+        true
     }
 
     /// Volume: Σ over faces of the fan tetrahedra from the bead (origin), each |det|/6.
@@ -336,8 +338,9 @@ pub(crate) fn clipped_volumes(frame: &Frame) -> Vec<f64> {
                     if d2 >= 4.0 * r2 {
                         break;
                     }
-                    cell.clip(p);
-                    r2 = cell.max_r2();
+                    if cell.clip(p) {
+                        r2 = cell.max_r2();
+                    }
                 }
                 cell.candidates = candidates;
             }
@@ -355,23 +358,23 @@ mod tests {
         let mut c = Cell::default();
         c.reset([-1.0; 3], [1.0; 3]);
         assert!((c.volume() - 8.0).abs() < 1e-14);
-        c.clip([1.0, 0.0, 0.0]); // plane x = 0.5
+        assert!(c.clip([1.0, 0.0, 0.0])); // plane x = 0.5
         assert!((c.volume() - 6.0).abs() < 1e-14, "{}", c.volume());
-        c.clip([1.0, 1.0, 1.0]); // plane x + y + z = 1.5
+        assert!(c.clip([1.0, 1.0, 1.0])); // plane x + y + z = 1.5
         let v = c.volume();
         assert!(v > 0.0 && v < 6.0, "{v}");
         let mut c = Cell::default();
         c.reset([-1.0; 3], [1.0; 3]);
-        c.clip([1.0, 0.0, 0.0]);
-        c.clip([0.0, 1.0, 0.0]);
+        assert!(c.clip([1.0, 0.0, 0.0]));
+        assert!(c.clip([0.0, 1.0, 0.0]));
         assert!((c.volume() - 4.5).abs() < 1e-14, "{}", c.volume());
-        c.clip([0.0, 0.0, -1.0]);
+        assert!(c.clip([0.0, 0.0, -1.0]));
         assert!(
             (c.volume() - 1.5 * 1.5 * 1.5).abs() < 1e-14,
             "{}",
             c.volume()
         );
-        c.clip([-1.0, 0.0, 0.0]);
+        assert!(c.clip([-1.0, 0.0, 0.0]));
         assert!((c.volume() - 1.5 * 1.5).abs() < 1e-14, "{}", c.volume());
     }
 }

@@ -1,15 +1,19 @@
 //! Voronoi cell volumes of the bead centres, bounded by the six walls at the frame's instant.
 //!
 //! Two backends with the same contract. The default, [`voronoi_volumes`], is granclust's own
-//! cell clipping ([`crate::clipped_cell`], the voro++ method): 1.5× less CPU than
-//! meshless_voronoi at N = 5643 and equal to it to ~5e-15 per cell. [`voronoi_volumes_meshless`]
-//! keeps the crate picked in STACK.md as an independent cross-check.
+//! cell clipping ([`crate::clipped_cell`], the voro++ method). Measured at N = 5643 (hard-sphere
+//! frames in the cell at rest, this 2-core machine under load, `perf stat` task-clock): ~105 ms
+//! CPU per frame, about the same as the voro++ 0.4.6 command line on the same points
+//! (96–110 ms, with its I/O) and 1.7× less than meshless_voronoi (174–191 ms); per cell it
+//! agrees with voro++ (`shared/reference/voronoi/`) to 1.7e-15 and with meshless_voronoi to
+//! 1e-14. It also handles beads exactly on a wall, which meshless_voronoi refuses.
 //!
-//! meshless_voronoi: `meshless_voronoi` 0.7.2 (the Meshless Voronoi algorithm of Ray et al. 2018, with
-//! arbitrary-precision predicates for degeneracies). It clips every cell by the cuboid of the
+//! [`voronoi_volumes_meshless`] keeps the crate picked in STACK.md, `meshless_voronoi` 0.7.2 (the
+//! Meshless Voronoi algorithm of Ray et al. 2018, with arbitrary-precision predicates for
+//! degeneracies), as an independent cross-check. It clips every cell by the cuboid of the
 //! walls exactly, so no mirror images are needed, and builds the cells in parallel with rayon
 //! (the current rayon pool: install a 1-thread pool for single-threaded use). It agrees with
-//! voro++ to ~1e-12 per cell (`shared/reference/voronoi/`, tested in `tests/voronoi.rs`).
+//! voro++ to ~2e-15 per cell (`tests/voronoi_reference.rs`).
 
 use glam027::DVec3;
 use meshless_voronoi::{Dimensionality, VoronoiIntegrator, integrals::VolumeIntegral};
