@@ -187,7 +187,8 @@ impl VerletList {
             }
         }
         self.pair_out = vec![[0.0; 6]; js.len()];
-        self.touching = vec![false; js.len()];
+        // A carried non-zero history marks a pair that was touching.
+        self.touching = hist.iter().map(|h| *h != [0.0; 3]).collect();
         self.start = start;
         self.j = js;
         self.hist = hist;

@@ -827,26 +827,36 @@ impl ForceCtx<'_> {
 
     fn run_pairs(&self, b: PairBlock) -> Option<StepError> {
         let mut error = None;
+        let [x, y, z] = self.pos;
+        let d2 = 4.0 * self.k.r * self.k.r;
         for i in b.first..b.last {
             let (u, e) = (self.upper[i] as usize, self.start[i + 1] as usize);
+            let (xi, yi, zi) = (x[i], y[i], z[i]);
             for q in u..e {
+                // Here j > i always, so i is body a (as in `pair`).
                 let j = self.nbr[q] as usize;
                 let l = q - b.base;
-                match self.pair(i, j, &mut b.hist[l]) {
-                    Some((f, t, delta)) => {
-                        b.pair_out[l] = [f[0], f[1], f[2], t[0], t[1], t[2]];
-                        b.touching[l] = true;
-                        if delta > self.k.max_overlap && error.is_none() {
-                            error = Some(StepError::Overlap {
-                                step: self.step,
-                                particle: i,
-                                other: format!("particle {j}"),
-                                overlap: delta,
-                                limit: self.k.max_overlap,
-                            });
-                        }
+                let dv = [x[j] - xi, y[j] - yi, z[j] - zi];
+                let r2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
+                if r2 >= d2 {
+                    // Contact closed (or never opened): delete its history.
+                    if b.touching[l] {
+                        b.hist[l] = [0.0; 3];
+                        b.touching[l] = false;
                     }
-                    None => b.touching[l] = false,
+                    continue;
+                }
+                let (f, t, delta) = self.pair_contact(i, i, j, dv, r2, &mut b.hist[l]);
+                b.pair_out[l] = [f[0], f[1], f[2], t[0], t[1], t[2]];
+                b.touching[l] = true;
+                if delta > self.k.max_overlap && error.is_none() {
+                    error = Some(StepError::Overlap {
+                        step: self.step,
+                        particle: i,
+                        other: format!("particle {j}"),
+                        overlap: delta,
+                        limit: self.k.max_overlap,
+                    });
                 }
             }
         }
