@@ -42,15 +42,27 @@ pub struct Args {
     /// colour the beads; without it they are grey.
     #[arg(long, value_name = "CSV", requires = "dump")]
     per_particle: Option<PathBuf>,
-    /// Piston positions x₂,x₁ (m) of the frame; default: the x bounds of the dump's box.
+    /// Piston positions x₂,x₁ (m) of the frame. Default: from the piston law when
+    /// --amplitude-mm is given, else the x bounds of the dump's box.
     #[arg(
         long,
         value_name = "X2,X1",
         value_delimiter = ',',
-        num_args = 2,
-        requires = "dump"
+        allow_hyphen_values = true,
+        requires = "dump",
+        conflicts_with = "amplitude_mm"
     )]
     pistons: Option<Vec<f64>>,
+    /// Piston amplitude A (mm) of the dumped run: places the pistons by the law of SPEC §1 at the
+    /// frame's time, with θ = --phase-pi · π and F = --frequency-hz.
+    #[arg(long, value_name = "A", requires = "dump")]
+    amplitude_mm: Option<f64>,
+    /// Excitation frequency F (Hz) for the piston law. Default: 15.
+    #[arg(long, value_name = "F", default_value_t = 15.0)]
+    frequency_hz: f64,
+    /// Integration time step (s): a frame's time is TIMESTEP × this. Default: the dump's ITEM: TIME.
+    #[arg(long, value_name = "DT", requires = "amplitude_mm")]
+    timestep: Option<f64>,
     /// Bead radius (m) when the dump has no radius column. Default: 0.0005.
     #[arg(long, value_name = "M", default_value_t = DEFAULT_RADIUS_M)]
     radius: f64,
@@ -166,7 +178,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     "--pistons {p:?}: give x₂,x₁ in metres with x₂ < x₁, e.g. --pistons -0.024,0.024"
                 )));
             }
-            None => PistonSource::BoxBounds,
+            None => match args.amplitude_mm {
+                Some(a) if a > 0.0 && a < 20.0 => PistonSource::Law {
+                    amplitude_m: a * 1e-3,
+                    phase_pi: args.phase_pi,
+                    frequency_hz: args.frequency_hz,
+                    dt: args.timestep,
+                },
+                Some(a) => {
+                    return Err(bad_input(format!(
+                        "--amplitude-mm {a} is outside (0, 20) mm (half the 40 mm piston distance); the reference runs use 2 … 5"
+                    )));
+                }
+                None => PistonSource::BoxBounds,
+            },
         };
         let input = FrameInput {
             dump,

@@ -34,7 +34,7 @@ pub use document::{Document, DocumentFiles, FigureEntry, Section, Table, base64}
 pub use error::ReportError;
 pub use figure::{DrawResult, Figure, FigureFiles, save_figure, write_atomic};
 pub use font::{FONT_FAMILY, ensure_font};
-pub use frame_report::{FrameInput, PistonSource, write_frame_snapshot};
+pub use frame_report::{FrameInput, PistonSource, piston_positions, write_frame_snapshot};
 pub use map::{MapCriterion, MapData, TrainingEdge};
 pub use parity::ParityData;
 pub use profile::ProfileData;

@@ -24,7 +24,7 @@ const T_CAGED: f64 = 0.285;
 const Y_LABEL_AREA: u32 = 62;
 const X_LABEL_AREA: u32 = 50;
 const VIEW_MARGIN_PX: u32 = 12;
-const TITLE_BAND: u32 = 40;
+const TITLE_BAND: u32 = 62;
 const VIEW_TITLE: u32 = 28;
 const BAR_COLUMN: u32 = 170;
 /// Piston plate drawn thickness (m), outside the gap.
@@ -107,6 +107,8 @@ impl Figure for Snapshot {
         let (band, body) = root.split_vertically(TITLE_BAND);
         band.draw(&Text::new(self.title.clone(), (14, 10), text(20.0)))
             .ctx()?;
+        let note = "white line on the colour bar: Tcaged = 0.285 (a bead above it is caged); grey plates: pistons";
+        band.draw(&Text::new(note, (14, 38), text(14.0))).ctx()?;
         let (w, _) = self.view_px();
         let (left, rest) = body.split_horizontally(w);
         let (right, bar) = rest.split_horizontally(w);
@@ -210,7 +212,7 @@ fn draw_packing_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> DrawRe
         colour: &|v| viridis(v, 0.0, PACKING_SCALE_MAX),
         tick: &|v| format!("{v:.2}"),
         marks: vec![(T_CAGED, WHITE)],
-        ends: ("", "white line: caged (0.285)"),
+        ends: ("", ""),
     }
     .draw(area)
 }

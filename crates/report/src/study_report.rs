@@ -26,6 +26,12 @@ pub fn criterion_scale(id: &str) -> MapCriterion {
             threshold: 0.0,
             cluster_above: false,
         },
+        "synthetic" | "y" => MapCriterion {
+            symbol: "y".into(),
+            label: "synthetic target y (not physics, dimensionless)".into(),
+            threshold: 0.0,
+            cluster_above: false,
+        },
         other => MapCriterion {
             symbol: other.into(),
             label: format!("{other} (dimensionless)"),
@@ -47,6 +53,7 @@ fn split_title(id: &str) -> &str {
 fn value_of(criterion: &str) -> fn(&DatasetRow) -> f64 {
     match criterion {
         "caging" => |r| r.phi_caged,
+        "synthetic" | "y" => |r| r.y,
         _ => |r| r.delta_min,
     }
 }
@@ -201,19 +208,20 @@ fn find_dataset(input: &StudyReportInput, study: &StudyView) -> Option<PathBuf> 
 
 /// The dataset card: protocol, code version and cost, from the rows themselves.
 fn dataset_card(rows: &[DatasetRow], path: &Path) -> String {
-    let distinct = |f: fn(&DatasetRow) -> f64| {
-        let mut v: Vec<String> = rows
-            .iter()
-            .map(f)
-            .filter(|x| x.is_finite())
-            .map(|x| format!("{x}"))
-            .collect();
-        v.sort();
+    let distinct = |f: fn(&DatasetRow) -> f64, unit: &str| {
+        let mut v: Vec<f64> = rows.iter().map(f).filter(|x| x.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
         v.dedup();
         if v.is_empty() {
             "not recorded".to_string()
         } else {
-            v.join(", ")
+            format!(
+                "{}{unit}",
+                v.iter()
+                    .map(|x| format!("{x}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
         }
     };
     let mut versions: Vec<&str> = rows
@@ -223,26 +231,35 @@ fn dataset_card(rows: &[DatasetRow], path: &Path) -> String {
         .collect();
     versions.sort_unstable();
     versions.dedup();
-    let cost: f64 = rows
+    let costs: Vec<f64> = rows
         .iter()
         .map(|r| r.wall_seconds)
         .filter(|x| x.is_finite())
-        .sum();
+        .collect();
+    let cost = if costs.is_empty() {
+        "not recorded".to_string()
+    } else {
+        format!(
+            "{:.1} h over {} runs",
+            costs.iter().sum::<f64>() / 3600.0,
+            costs.len()
+        )
+    };
     format!(
-        "Dataset card ({}): {} rows; protocol: δt = {} s, periods = {}, transient = {}, frames per period = {}; \
-         code version(s): {}; total simulation cost {:.1} h.",
+        "Dataset card ({}): {} rows; protocol: δt = {}, periods = {}, transient = {}, frames per period = {}; \
+         code version(s): {}; simulation cost: {}.",
         path.display(),
         rows.len(),
-        distinct(|r| r.dt),
-        distinct(|r| r.periods),
-        distinct(|r| r.transient),
-        distinct(|r| r.frames_per_period),
+        distinct(|r| r.dt, " s"),
+        distinct(|r| r.periods, ""),
+        distinct(|r| r.transient, ""),
+        distinct(|r| r.frames_per_period, ""),
         if versions.is_empty() {
             "not recorded".into()
         } else {
             versions.join(", ")
         },
-        cost / 3600.0
+        cost
     )
 }
 
@@ -360,7 +377,7 @@ fn split_section(
     for r in &split.regression {
         let parity = ParityData {
             title: format!("{} · {} · {}", scale.symbol, split_name, r.name),
-            x_label: format!("true {} (simulation, dimensionless)", scale.symbol),
+            x_label: format!("true {} (test set, dimensionless)", scale.symbol),
             y_label: format!("predicted {} (dimensionless)", scale.symbol),
             points: r.test_rows.iter().map(|t| (t.truth, t.predicted)).collect(),
             threshold: Some(scale.threshold),

@@ -34,9 +34,12 @@ pub struct DatasetRow {
     pub wall_seconds: f64,
     /// Code version ("" if absent).
     pub version: String,
+    /// Synthetic target `y` of the reference sets (NaN if absent; not physics).
+    pub y: f64,
 }
 
-/// Reads the rows of a dataset CSV; `n_particles`, `amplitude_mm` and `phase_shift_pi` are required.
+/// Reads the rows of a dataset CSV; `n_particles`, `amplitude_mm` and `phase_shift_pi` are required
+/// (or `N`, `A`, `theta` in radians for the synthetic reference sets).
 pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
@@ -54,11 +57,21 @@ pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
             ReportError::parse(path, format!("the dataset has no column `{name}` (columns: {}); use a `granclust sweep collect` CSV", header.join(", ")))
         })
     };
-    let (cn, ca, ct) = (
-        need("n_particles")?,
-        need("amplitude_mm")?,
-        need("phase_shift_pi")?,
-    );
+    // The synthetic reference sets (`../shared/reference/ml/`) use `N, A, theta` with θ in
+    // radians and the target `y`; the granclust schema uses `n_particles, amplitude_mm,
+    // phase_shift_pi`.
+    let synthetic = col("n_particles").is_none() && col("N").is_some() && col("theta").is_some();
+    let (cn, ca, ct) = if synthetic {
+        (need("N")?, need("A")?, need("theta")?)
+    } else {
+        (
+            need("n_particles")?,
+            need("amplitude_mm")?,
+            need("phase_shift_pi")?,
+        )
+    };
+    let theta_unit = if synthetic { std::f64::consts::PI } else { 1.0 };
+    let cy = col("y");
     let opt = [
         "delta_min",
         "phi_caged",
@@ -81,7 +94,8 @@ pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
         let row = DatasetRow {
             n_particles: num(Some(cn)),
             amplitude_mm: num(Some(ca)),
-            phase_shift_pi: num(Some(ct)),
+            phase_shift_pi: num(Some(ct)) / theta_unit,
+            y: num(cy),
             delta_min: num(opt[0]),
             phi_caged: num(opt[1]),
             dt: num(opt[2]),
