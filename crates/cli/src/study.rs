@@ -1,10 +1,118 @@
-//! `granclust study` (work in progress: not yet implemented).
+//! `granclust study`: the ML study of SPEC §4 on a dataset CSV — tables per criterion × split,
+//! `results.md`, `results.json` and the model bundle `models/` that `granclust predict` loads.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-#[derive(clap::Args, Debug)]
-pub struct Args {}
+use granclust_ml::study::{Progress, StudyConfig, run_study};
+use granclust_ml::{Criterion, MlError, SplitKind, Table, bundle, tables};
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("granclust study is not implemented yet")
+use crate::error::bad_input;
+
+/// Train and compare the models on a dataset CSV.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Dataset CSV: a granclust dataset (SPEC §3 columns) or a synthetic set (`N, A, theta, y`,
+    /// θ in radians).
+    #[arg(long)]
+    pub dataset: PathBuf,
+    /// Output folder for results.md, results.json and models/ (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Criteria, comma separated: ks, caging (a dataset), y (a synthetic set).
+    /// Default: every criterion the file carries.
+    #[arg(long, value_delimiter = ',')]
+    pub criteria: Vec<String>,
+    /// Splits, comma separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "interpolation,extrapolation-n,extrapolation-a"
+    )]
+    pub splits: Vec<String>,
+    /// Seed of the splits and of every model.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// KS on every row instead of the θ/π ∈ {0, .25, .5, .75, 1} subset of a 9-θ grid.
+    #[arg(long)]
+    pub all_rows: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Maps a library error: user input → exit code 2, a failed fit → 1.
+pub fn ml_error(e: MlError) -> anyhow::Error {
+    if e.is_bad_input() {
+        bad_input(e)
+    } else {
+        anyhow::Error::new(e)
+    }
+}
+
+struct Bar(indicatif::ProgressBar);
+
+impl Progress for Bar {
+    fn start(&self, total: usize) {
+        self.0.set_length(total as u64);
+    }
+    fn done(&self, what: &str) {
+        self.0.set_message(what.to_string());
+        self.0.inc(1);
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let table = Table::read_csv(&args.dataset).map_err(ml_error)?;
+    let criteria = if args.criteria.is_empty() {
+        table.criteria()
+    } else {
+        args.criteria
+            .iter()
+            .map(|c| Criterion::parse(c))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(ml_error)?
+    };
+    let splits = args
+        .splits
+        .iter()
+        .map(|s| SplitKind::parse(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(ml_error)?;
+    let config = StudyConfig {
+        criteria,
+        splits,
+        seed: args.seed,
+        all_rows: args.all_rows,
+    };
+    let bar = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} fits  {elapsed}  {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    };
+    let outcome = run_study(&table, &config, &Bar(bar.clone())).map_err(ml_error)?;
+    bar.finish_and_clear();
+    let md = tables::markdown(&outcome.results);
+    println!("{md}");
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| bad_input(format!("cannot create --out {}: {e}", args.out.display())))?;
+    let json = serde_json::to_vec_pretty(&outcome.results)?;
+    bundle::write_atomic(&args.out.join("results.json"), &json).map_err(ml_error)?;
+    bundle::write_atomic(&args.out.join("results.md"), md.as_bytes()).map_err(ml_error)?;
+    let models = args.out.join("models");
+    bundle::save(&models, &outcome.results, &outcome.fitted, &table).map_err(ml_error)?;
+    eprintln!(
+        "study: {:.2} s for {} fits; wrote {}, {} and {}/",
+        outcome.results.wall_seconds,
+        outcome.fitted.len() * 11,
+        args.out.join("results.md").display(),
+        args.out.join("results.json").display(),
+        models.display()
+    );
+    Ok(ExitCode::SUCCESS)
 }

@@ -116,6 +116,13 @@ fn scaling_of_cls(k: ClassifierKind) -> &'static str {
     }
 }
 
+/// Permissions of written files (the temporary files start as 0600).
+#[cfg(unix)]
+const FILE_MODE: u32 = 0o644;
+/// Permissions of the bundle folder (the staging folder starts as 0700).
+#[cfg(unix)]
+const DIR_MODE: u32 = 0o755;
+
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MlError> {
     use std::io::Write;
@@ -126,6 +133,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MlError> {
     std::fs::create_dir_all(dir).map_err(|e| MlError::io(dir, e))?;
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| MlError::io(dir, e))?;
     tmp.write_all(bytes).map_err(|e| MlError::io(path, e))?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(FILE_MODE))
+            .map_err(|e| MlError::io(path, e))?;
+    }
     tmp.persist(path).map_err(|e| MlError::io(path, e.error))?;
     Ok(())
 }
@@ -240,6 +254,12 @@ pub fn save(
     write_atomic(&staging.path().join(MANIFEST), &json)?;
     // Swap the staged folder in.
     let staged = staging.keep();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&staged, std::fs::Permissions::from_mode(DIR_MODE))
+            .map_err(|e| MlError::io(&staged, e))?;
+    }
     if dir.exists() {
         let old = parent.join(format!(".models-old-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&old);

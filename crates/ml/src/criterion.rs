@@ -20,6 +20,7 @@ pub enum Criterion {
     /// Caged fraction φcaged (column `phi_caged`); cluster when φcaged > 0.05.
     Caging,
     /// The synthetic stand-in target `y` of the reference sets (not physics); cluster when y < 0.
+    #[serde(rename = "y")]
     Synthetic,
 }
 

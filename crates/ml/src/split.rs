@@ -96,8 +96,9 @@ fn flatten(groups: &[Vec<usize>]) -> Vec<usize> {
     v
 }
 
+/// Set size for a fraction, rounded up as scikit-learn's `train_test_split` does.
 fn round_count(fraction: f64, n: usize) -> usize {
-    (fraction * n as f64).round() as usize
+    ((fraction * n as f64) - 1e-9).ceil().max(0.0) as usize
 }
 
 impl Split {
@@ -213,7 +214,7 @@ mod tests {
         assert!(n.train.iter().chain(&n.val).all(|&r| t.x[r][0] <= 2976.0));
         let a = Split::make(&t, &rows, SplitKind::ExtrapolationA, 0).unwrap();
         assert!(a.test.iter().all(|&r| t.x[r][1] >= 3.5));
-        assert_eq!(a.val.len(), 5); // 10 % of the 54 training-domain points, rounded
+        assert_eq!(a.val.len(), 6); // 10 % of the 54 training-domain points, rounded up
     }
 
     #[test]

@@ -60,9 +60,51 @@ impl Booster {
         Ok(Booster(Box::new(gb)))
     }
 
-    /// Raw output per row (target, or log-odds).
+    /// Raw output per row (target, or log-odds): the base score plus every tree's leaf weight,
+    /// walked row by row (`Tree::predict_row_from_row_slice`). Same sum, in the same order, as
+    /// forust's `GradientBooster::predict`, which costs ~130 µs per call for 600 trees because
+    /// it builds a matrix view and a vector per tree; this walk takes a few µs.
     pub fn raw(&self, x: &[[f64; 3]]) -> Vec<f64> {
+        let gb = &self.0;
+        let n_trees = gb.prediction_iteration.unwrap_or(gb.trees.len());
+        x.iter()
+            .map(|r| {
+                let mut p = gb.base_score;
+                for t in &gb.trees[..n_trees] {
+                    p += t.predict_row_from_row_slice(r, &gb.missing);
+                }
+                p
+            })
+            .collect()
+    }
+
+    /// forust's own prediction (for the equivalence test).
+    pub fn raw_forust(&self, x: &[[f64; 3]]) -> Vec<f64> {
         let data = column_major(x);
         self.0.predict(&Matrix::new(&data, x.len(), 3), false)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tree_walk_equals_forust_predict() {
+        let x: Vec<[f64; 3]> = (0..80)
+            .map(|i| {
+                let t = f64::from(i);
+                [1834.0 + 47.0 * t, 2.0 + (t * 0.37) % 3.0, (t * 0.61) % 1.0]
+            })
+            .collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|r| 1e-5 * r[0] - 0.02 * r[1] + r[2] * r[2])
+            .collect();
+        let b = Booster::fit(&x, &y, false, 50, 5, 0.1, 0).unwrap();
+        assert_eq!(b.raw(&x), b.raw_forust(&x));
+        let lab: Vec<f64> = y.iter().map(|v| f64::from(u8::from(*v > 0.3))).collect();
+        let c = Booster::fit(&x, &lab, true, 50, 5, 0.1, 0).unwrap();
+        assert_eq!(c.raw(&x), c.raw_forust(&x));
     }
 }

@@ -42,6 +42,21 @@ impl Loss {
     }
 }
 
+/// Dot product with four independent accumulators (lets the compiler use SIMD lanes; the
+/// summation order is fixed, so results stay deterministic).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// The logistic function.
 pub fn sigmoid(o: f64) -> f64 {
     if o >= 0.0 {
@@ -141,7 +156,7 @@ impl Mlp {
             let a_out = &mut next[0];
             let last = l + 1 == n_layers;
             for ((out, row), bj) in a_out.iter_mut().zip(w.chunks_exact(ni)).zip(b) {
-                let h = bj + row.iter().zip(a_in.iter()).map(|(w, a)| w * a).sum::<f64>();
+                let h = bj + dot(row, a_in);
                 *out = if last { h } else { h.max(0.0) };
             }
             off += ni * no + no;
