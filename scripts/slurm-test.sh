@@ -9,7 +9,8 @@
 #
 # Needs Debian's slurm-wlm and munge (installed with apt-get when missing and
 # running as root) and root, because slurmd launches the tasks. Ports: env
-# SLURM_TEST_PORT (slurmctld; slurmd uses +1). Default: 16817.
+# SLURM_TEST_PORT (slurmctld; slurmd uses +1). Default: 16817. Grid: env
+# SLURM_TEST_GRID (4 points expected). Default: configs/quick.toml.
 # Keeps the temp folder on failure (its path is printed) for the logs.
 set -euo pipefail
 
@@ -17,6 +18,7 @@ cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 PORT=${SLURM_TEST_PORT:-16817}
 TIMEOUT_S=${SLURM_TEST_TIMEOUT_S:-900}
+GRID=${SLURM_TEST_GRID:-configs/quick.toml}
 
 say() { printf 'slurm-test: %s\n' "$*"; }
 die() { say "FAILED: $*"; exit 1; }
@@ -106,7 +108,7 @@ done
 say "one-node cluster up in $(( $(date +%s) - START )) s: $HOST, $CPUS CPUs"
 
 DIR="$T/sweep"
-"$GRANCLUST" sweep plan --grid configs/quick.toml --dir "$DIR"
+"$GRANCLUST" sweep plan --grid "$GRID" --dir "$DIR"
 "$GRANCLUST" sweep slurm --dir "$DIR" --partition test --time 00:15:00 --cpus 1 \
     --max-parallel "$CPUS" >"$T/quick.sbatch"
 say "submitting:"; sed 's/^/    /' "$T/quick.sbatch"
