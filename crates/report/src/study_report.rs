@@ -163,7 +163,13 @@ pub fn write_study_report_with(
             None
         }
     };
-    overview.commands = input.commands.clone();
+    let study_dir = input.results.parent().unwrap_or(Path::new("."));
+    overview.commands = std::iter::once(study.study_command(study_dir))
+        .chain(input.commands.iter().cloned())
+        .collect();
+    overview
+        .paragraphs
+        .push("To reproduce: run the commands below (the study, then this report).".into());
     doc.sections.push(overview);
 
     for criterion in &study.criteria {

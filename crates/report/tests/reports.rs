@@ -140,6 +140,8 @@ fn study_report_links_every_figure_it_lists_and_embeds_every_png() {
         "σ = 0.00400",
         "frames per period = 30",
         "granclust report --results study --out report",
+        "--dataset dataset.csv --out ",
+        " --criteria ks --splits extrapolation-n --seed 0\n",
         "| SVC | 0.9000 | 0.8000 | 1.0000 | 0.8900 | — |",
     ] {
         assert!(md.contains(needle), "index.md lacks {needle:?}");

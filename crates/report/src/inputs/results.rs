@@ -47,6 +47,39 @@ pub struct StudyConfigView {
     pub seed: u64,
     /// Whether KS used every row.
     pub all_rows: bool,
+    /// Criteria studied (`ks`, `caging`, `synthetic`).
+    pub criteria: Vec<String>,
+    /// Splits run (`interpolation`, `extrapolation-n`, `extrapolation-a`).
+    pub splits: Vec<String>,
+}
+
+impl StudyView {
+    /// The `granclust study` command line that reproduces this study into `out`.
+    pub fn study_command(&self, out: &Path) -> String {
+        // The CLI names the synthetic criterion `y`.
+        let criteria: Vec<&str> = self
+            .config
+            .criteria
+            .iter()
+            .map(|c| if c == "synthetic" { "y" } else { c.as_str() })
+            .collect();
+        let mut cmd = format!(
+            "granclust study --dataset {} --out {}",
+            self.dataset.path,
+            out.display()
+        );
+        if !criteria.is_empty() {
+            cmd += &format!(" --criteria {}", criteria.join(","));
+        }
+        if !self.config.splits.is_empty() {
+            cmd += &format!(" --splits {}", self.config.splits.join(","));
+        }
+        cmd += &format!(" --seed {}", self.config.seed);
+        if self.config.all_rows {
+            cmd += " --all-rows";
+        }
+        cmd
+    }
 }
 
 /// Seed-to-seed scatter of a target.
