@@ -1,7 +1,7 @@
 //! `granclust report`: draws the figures and the report of a study (`--results DIR`), of one
 //! run (`--run run.json`) or a snapshot of one frame of a dump (`--dump FILE --frame K`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
@@ -106,6 +106,56 @@ impl GridPredictor for BundlePredictor {
     }
 }
 
+/// Draws the figures and the report of the study in `dir` (its `results.json`, and its model
+/// bundle `models/` when present, for full-grid phase maps) into `out`. `granclust study` can
+/// call this at its end: `report::report_study(&args.out, Some(args.dataset.clone()), 1.0,
+/// &args.out.join("report"), vec![])`.
+#[allow(dead_code)] // also meant for `study`
+pub fn report_study(
+    dir: &Path,
+    dataset: Option<PathBuf>,
+    phase_pi: f64,
+    out: &Path,
+    commands: Vec<String>,
+) -> anyhow::Result<()> {
+    let results = if dir.is_dir() {
+        dir.join("results.json")
+    } else {
+        dir.to_path_buf()
+    };
+    if !results.is_file() {
+        return Err(bad_input(format!(
+            "{}: no results.json there; give the folder written by `granclust study --out DIR` (or its results.json)",
+            dir.display()
+        )));
+    }
+    // Full-grid phase maps where the study's model bundle is beside results.json.
+    let bundle = results
+        .parent()
+        .and_then(|d| Bundle::open(d).ok())
+        .map(BundlePredictor);
+    let input = StudyReportInput {
+        results,
+        dataset,
+        phase_pi,
+        commands,
+    };
+    let (doc, files) = write_study_report_with(
+        &input,
+        out,
+        bundle.as_ref().map(|b| b as &dyn GridPredictor),
+    )
+    .map_err(classify)
+    .context("granclust report --results")?;
+    println!(
+        "wrote {} and {} ({} figures)",
+        files.html.display(),
+        files.markdown.display(),
+        doc.figures().count()
+    );
+    Ok(())
+}
+
 /// Maps a report error to a bad-input error (exit 2) when the user's input is at fault.
 fn classify(err: ReportError) -> anyhow::Error {
     let input_missing = matches!(&err, ReportError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound);
@@ -131,35 +181,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     if let Some(dir) = &args.results {
-        let results = if dir.is_dir() {
-            dir.join("results.json")
-        } else {
-            dir.clone()
-        };
-        // Full-grid phase maps where the study's model bundle is beside results.json.
-        let bundle = results
-            .parent()
-            .and_then(|d| Bundle::open(d).ok())
-            .map(BundlePredictor);
-        let input = StudyReportInput {
-            results,
-            dataset: args.dataset.clone(),
-            phase_pi: args.phase_pi,
-            commands: vec![command],
-        };
-        let (doc, files) = write_study_report_with(
-            &input,
+        report_study(
+            dir,
+            args.dataset.clone(),
+            args.phase_pi,
             &args.out,
-            bundle.as_ref().map(|b| b as &dyn GridPredictor),
-        )
-        .map_err(classify)
-        .context("granclust report --results")?;
-        println!(
-            "wrote {} and {} ({} figures)",
-            files.html.display(),
-            files.markdown.display(),
-            doc.figures().count()
-        );
+            vec![command],
+        )?;
     } else if let Some(run_json) = &args.run {
         let (doc, files) = write_run_report(run_json, &args.out, vec![command])
             .map_err(classify)

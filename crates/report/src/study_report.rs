@@ -467,6 +467,11 @@ fn split_section(
             ),
             files,
         });
+    } else if rows.is_some() {
+        s.paragraphs.push(format!(
+            "No phase map: the dataset has no (N, A) grid of at least 2 × 2 points at θ = {phase_pi:.3}π \
+             (choose another --phase-pi)."
+        ));
     }
     Ok(s)
 }
