@@ -110,7 +110,6 @@ impl GridPredictor for BundlePredictor {
 /// bundle `models/` when present, for full-grid phase maps) into `out`. `granclust study` can
 /// call this at its end: `report::report_study(&args.out, Some(args.dataset.clone()), 1.0,
 /// &args.out.join("report"), vec![])`.
-#[allow(dead_code)] // also meant for `study`
 pub fn report_study(
     dir: &Path,
     dataset: Option<PathBuf>,
