@@ -265,12 +265,11 @@ fn svc_agrees_with_scikit_learn() {
     }
 }
 
-/// Random-forest classifier: its AUC (a ranking by the fraction of trees voting cluster against
-/// scikit-learn's averaged leaf fractions) agrees within 0.01. Its *accuracy* does not in the
-/// extrapolation splits (0.754 vs 0.865 in N, 0.712 vs 0.793 in A): see
-/// `smartcore_tree_misses_the_best_gini_split_on_tied_grid_values`.
+/// Random-forest classifier (our CART forest, soft vote as scikit-learn): the bootstrap samples
+/// and feature draws come from different generators, so with 200 trees the vote carries
+/// Monte-Carlo noise: accuracy within 0.03 (≤ 4 of 126 test rows), AUC within 0.01.
 #[test]
-fn random_forest_classifier_auc_agrees_with_scikit_learn() {
+fn random_forest_classifier_agrees_with_scikit_learn_within_bootstrap_noise() {
     let sk = sklearn_693();
     for ((name, _), sr) in REFERENCE_SPLITS
         .iter()
@@ -279,6 +278,11 @@ fn random_forest_classifier_auc_agrees_with_scikit_learn() {
         let c = ours_cls(sr, "random_forest");
         let s = &sk_cls(&sk, name, "random_forest")["test"];
         assert!(
+            (c.test.accuracy - num(&s["accuracy"])).abs() < 0.03,
+            "{name} acc {}",
+            c.test.accuracy
+        );
+        assert!(
             (c.test.auc - num(&s["roc_auc"])).abs() < 0.01,
             "{name} auc {}",
             c.test.auc
@@ -286,33 +290,40 @@ fn random_forest_classifier_auc_agrees_with_scikit_learn() {
     }
 }
 
-/// Decision tree on the interpolation split: accuracy within 0.01, AUC within 0.01 (P(cluster) is
-/// the leaf's training fraction, as in scikit-learn). The extrapolation splits differ (accuracy
-/// 0.833 vs 0.944 in N): the cause is the next test.
+/// Decision tree (our CART: every boundary between distinct values scored, as scikit-learn's
+/// best splitter; P(cluster) the leaf's training fraction): the same greedy algorithm, so only
+/// the order in which exactly tied splits are met can differ (scikit-learn draws its feature
+/// order from its RNG): accuracy and AUC within 0.01 on every split.
 #[test]
-fn decision_tree_agrees_with_scikit_learn_on_interpolation() {
+fn decision_tree_agrees_with_scikit_learn() {
     let sk = sklearn_693();
-    let sr = &study_693().results.criteria[0].splits[0];
-    let c = ours_cls(sr, "decision_tree");
-    let s = &sk_cls(&sk, "interp", "decision_tree")["test"];
-    assert!(
-        (c.test.accuracy - num(&s["accuracy"])).abs() < 0.01,
-        "acc {}",
-        c.test.accuracy
-    );
-    assert!(
-        (c.test.auc - num(&s["roc_auc"])).abs() < 0.01,
-        "auc {}",
-        c.test.auc
-    );
+    for ((name, _), sr) in REFERENCE_SPLITS
+        .iter()
+        .zip(&study_693().results.criteria[0].splits)
+    {
+        let c = ours_cls(sr, "decision_tree");
+        let s = &sk_cls(&sk, name, "decision_tree")["test"];
+        assert!(
+            (c.test.accuracy - num(&s["accuracy"])).abs() < 0.01,
+            "{name} acc {}",
+            c.test.accuracy
+        );
+        assert!(
+            (c.test.auc - num(&s["roc_auc"])).abs() < 0.01,
+            "{name} auc {}",
+            c.test.auc
+        );
+    }
 }
 
 /// Finding: smartcore 0.7's `find_best_split` only scores a threshold where the label changes
 /// between *consecutive* sorted rows, which on grid data with tied values skips the boundary
 /// between two blocks of tied values whenever the rows next to it share a label. On the
 /// extrapolation-in-N training rows it therefore splits the root at A ≤ 2.75 mm (Gini gain 0.1237)
-/// although A ≤ 3.25 mm gains more (0.1301, scikit-learn's root). This guards the diagnosis; when
-/// it fails, smartcore has changed and the tree tolerances above can be tightened.
+/// although A ≤ 3.25 mm gains more (0.1301, scikit-learn's root); with smartcore's tree the test
+/// accuracy was 0.833 against scikit-learn's 0.944, which is why the classifiers use our CART
+/// (`models/cart.rs`), whose root here is the best split. This guards the diagnosis; when it
+/// fails, smartcore has changed.
 #[test]
 fn smartcore_tree_misses_the_best_gini_split_on_tied_grid_values() {
     let t = crate::common::table_693();
@@ -350,6 +361,12 @@ fn smartcore_tree_misses_the_best_gini_split_on_tied_grid_values() {
     assert!(
         smartcore_gain < best - 1e-3,
         "smartcore root gain {smartcore_gain} vs best {best}"
+    );
+    let ours = granclust_ml::models::cart::fit_tree(&x, &l, 5, 0);
+    let ours_gain = gain(ours.nodes[0].feature, ours.nodes[0].threshold.unwrap());
+    assert!(
+        (ours_gain - best).abs() < 1e-15,
+        "CART root gain {ours_gain} vs best {best}"
     );
 }
 

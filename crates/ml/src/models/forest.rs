@@ -1,20 +1,17 @@
-//! Trees and forests from smartcore 0.7: random-forest regressor, decision-tree classifier and
-//! random-forest classifier.
+//! Trees from smartcore 0.7: the random-forest regressor, and the smartcore classification tree
+//! (kept to document its split finder; the study's classifiers are grown by `cart.rs`), plus
+//! [`FlatTree`], the stored form of a classification tree.
 //!
 //! Depth convention: smartcore counts the root as level 1 and splits a node only while
 //! `level < max_depth` (`tree/base_tree.rs`, `decision_tree_classifier.rs`), so smartcore
 //! `max_depth(d + 1)` grows the `d` levels of splits of scikit-learn's `max_depth = d`. Every depth
 //! below is given in scikit-learn's convention and passed as `d + SMARTCORE_DEPTH_OFFSET`.
 //!
-//! Forest class probability: smartcore's `RandomForestClassifier` has no `predict_proba`, so
-//! P(cluster) here is the **fraction of trees voting cluster** (hard votes; scikit-learn averages
-//! the trees' leaf class fractions instead, so its ROC curve can differ slightly). The trees are
-//! taken out of the fitted forest through its serde representation.
+//! smartcore's `RandomForestClassifier` has no `predict_proba` and its trees miss splits on grid
+//! data (see `cart.rs`), so the random-forest *classifier* is our own CART forest, whose P(cluster)
+//! is the mean leaf class fraction (scikit-learn's soft vote).
 
 use serde::{Deserialize, Serialize};
-use smartcore::ensemble::random_forest_classifier::{
-    RandomForestClassifier, RandomForestClassifierParameters,
-};
 use smartcore::ensemble::random_forest_regressor::{
     RandomForestRegressor, RandomForestRegressorParameters,
 };
@@ -184,8 +181,8 @@ impl FlatTree {
     }
 }
 
-/// Fits a Gini decision tree of scikit-learn depth `depth`; leaves carry the training rows'
-/// cluster fraction.
+/// Fits smartcore's Gini decision tree of scikit-learn depth `depth` (leaves carry the training
+/// rows' cluster fraction). Not used by the study: kept for the test that documents its split finder.
 pub fn fit_tree(x: &[[f64; 3]], y: &[bool], depth: u16, seed: u64) -> Result<FlatTree, MlError> {
     let mut params =
         DecisionTreeClassifierParameters::default().with_max_depth(depth + SMARTCORE_DEPTH_OFFSET);
@@ -195,54 +192,4 @@ pub fn fit_tree(x: &[[f64; 3]], y: &[bool], depth: u16, seed: u64) -> Result<Fla
     let mut flat = FlatTree::from_smartcore(&tree)?;
     flat.set_leaf_fractions(x, y);
     Ok(flat)
-}
-
-/// A random-forest classifier kept as its trees, so that votes can be counted.
-#[derive(Debug, Serialize, Deserialize)]
-pub struct VotingForest {
-    /// The forest's trees.
-    pub trees: Vec<FlatTree>,
-}
-
-#[derive(Deserialize)]
-struct ForestTrees {
-    trees: Option<Vec<Tree>>,
-}
-
-impl VotingForest {
-    /// Fits a Gini forest of `trees` trees of scikit-learn depth `depth`, one feature tried per
-    /// split (scikit-learn's classifier default `max_features = "sqrt"`: ⌊√3⌋ = 1).
-    pub fn fit(
-        x: &[[f64; 3]],
-        y: &[bool],
-        trees: u16,
-        depth: u16,
-        seed: u64,
-    ) -> Result<Self, MlError> {
-        let err = |e: &dyn std::fmt::Display| MlError::model("random_forest", e);
-        let params = RandomForestClassifierParameters::default()
-            .with_n_trees(trees)
-            .with_max_depth(depth + SMARTCORE_DEPTH_OFFSET)
-            .with_m(1)
-            .with_seed(seed);
-        let forest: RandomForestClassifier<f64, i32, DenseMatrix<f64>, Vec<i32>> =
-            RandomForestClassifier::fit(&matrix(x)?, &classes(y), params).map_err(|e| err(&e))?;
-        let value = serde_json::to_value(&forest).map_err(|e| err(&e))?;
-        let parts: ForestTrees = serde_json::from_value(value).map_err(|e| err(&e))?;
-        let trees = parts
-            .trees
-            .ok_or_else(|| err(&"fitted forest has no trees"))?;
-        Ok(VotingForest {
-            trees: trees
-                .iter()
-                .map(FlatTree::from_smartcore)
-                .collect::<Result<_, _>>()?,
-        })
-    }
-
-    /// Fraction of trees voting cluster for one row.
-    pub fn proba_one(&self, x: &[f64; 3]) -> f64 {
-        let votes = self.trees.iter().filter(|t| t.predict_one(x).0).count();
-        votes as f64 / self.trees.len().max(1) as f64
-    }
 }

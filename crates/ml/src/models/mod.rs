@@ -6,6 +6,7 @@
 //! (3) add its arms to `fit` and `predict`.
 
 pub mod boost;
+pub mod cart;
 pub mod forest;
 pub mod mlp;
 pub mod poly;
@@ -16,7 +17,8 @@ use serde::{Deserialize, Serialize};
 use crate::MlError;
 use crate::scaling::{Standardizer, TargetScaler};
 use boost::Booster;
-use forest::{FlatTree, ForestRegressor, VotingForest};
+use cart::Forest;
+use forest::{FlatTree, ForestRegressor};
 use mlp::{Loss, Mlp, TrainConfig, TrainLog, sigmoid};
 use poly::Poly2;
 use svm::{KernelMachine, PlattSvc};
@@ -39,6 +41,8 @@ pub const MLP_REG: ([usize; 3], f64, usize, usize) = ([16, 32, 16], 1e-4, 8, 300
 pub const DT_DEPTH: u16 = 5;
 /// Random-forest classifier: trees and scikit-learn max depth (SPEC §4).
 pub const RF_CLS: (u16, u16) = (200, 5);
+/// Random-forest classifier: features tried per split (scikit-learn's `"sqrt"`: ⌊√3⌋ = 1).
+pub const RF_CLS_MAX_FEATURES: usize = 1;
 /// SVC RBF width γ on standardised inputs (SPEC §4).
 pub const SVC_GAMMA: f64 = 0.1;
 /// Boosted classifier: trees, depth, learning rate (SPEC §4).
@@ -188,14 +192,11 @@ impl ClassifierKind {
     pub fn settings(self) -> String {
         match self {
             ClassifierKind::DecisionTree => format!(
-                "smartcore, Gini, max depth {DT_DEPTH} (smartcore max_depth {}); P = cluster fraction of the training rows in the leaf",
-                DT_DEPTH + forest::SMARTCORE_DEPTH_OFFSET
+                "CART (granclust, not smartcore: see models/cart.rs), Gini, max depth {DT_DEPTH}; P = cluster fraction of the training rows in the leaf"
             ),
             ClassifierKind::RandomForest => format!(
-                "smartcore, {} trees, max depth {} (smartcore {}), 1 feature per split; P = fraction of trees voting cluster",
-                RF_CLS.0,
-                RF_CLS.1,
-                RF_CLS.1 + forest::SMARTCORE_DEPTH_OFFSET
+                "CART forest (granclust), {} trees, max depth {}, bootstrap, {RF_CLS_MAX_FEATURES} feature per split; P = mean leaf cluster fraction (scikit-learn's soft vote)",
+                RF_CLS.0, RF_CLS.1
             ),
             ClassifierKind::Svc => format!(
                 "smartcore, RBF, C = {SVM_C}, γ = {SVC_GAMMA}, standardised; P = Platt sigmoid fitted on training decision values"
@@ -339,10 +340,10 @@ impl Regressor {
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Classifier {
-    /// smartcore tree (flattened, with leaf class fractions).
+    /// CART tree with leaf class fractions.
     DecisionTree(FlatTree),
-    /// smartcore forest, kept as its trees.
-    RandomForest(VotingForest),
+    /// Random forest of CART trees (soft vote).
+    RandomForest(Forest),
     /// RBF SVC with Platt sigmoid.
     Svc(PlattSvc),
     /// forust booster (log-odds).
@@ -383,11 +384,16 @@ impl Classifier {
         let as_f = |v: &[bool]| -> Vec<f64> { v.iter().map(|&c| f64::from(u8::from(c))).collect() };
         let model = match kind {
             ClassifierKind::DecisionTree => {
-                Classifier::DecisionTree(forest::fit_tree(x, y, DT_DEPTH, seed)?)
+                Classifier::DecisionTree(cart::fit_tree(x, y, usize::from(DT_DEPTH), seed))
             }
-            ClassifierKind::RandomForest => {
-                Classifier::RandomForest(VotingForest::fit(x, y, RF_CLS.0, RF_CLS.1, seed)?)
-            }
+            ClassifierKind::RandomForest => Classifier::RandomForest(Forest::fit(
+                x,
+                y,
+                usize::from(RF_CLS.0),
+                usize::from(RF_CLS.1),
+                RF_CLS_MAX_FEATURES,
+                seed,
+            )),
             ClassifierKind::Svc => Classifier::Svc(svm::fit_svc(x, y, SVM_C, SVC_GAMMA, seed)?),
             ClassifierKind::Gbdt => Classifier::Gbdt(Booster::fit(
                 x,
@@ -440,7 +446,7 @@ impl Classifier {
                 .iter()
                 .map(|r| f.proba_one(r))
                 .map(|p| ClassOutput {
-                    // Strict majority, as smartcore's vote (a tie goes to the first class, gas).
+                    // argmax of the mean class fractions; a tie goes to gas, as in scikit-learn.
                     cluster: p > DECISION_PROBABILITY,
                     p_cluster: p,
                 })
