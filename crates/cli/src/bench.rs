@@ -46,12 +46,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.periods
         )));
     }
-    if !args.json {
-        println!(
-            "{:>6} {:>8} {:>12} {:>9} {:>10} {:>9} {:>14}  load (1/5/15 min)",
-            "N", "threads", "dt (s)", "steps", "wall (s)", "rebuilds", "p-steps/s"
-        );
-    }
+    // Validate every size first: bad input fails before any output.
+    let mut setups = Vec::with_capacity(args.particles.len());
     for &n in &args.particles {
         let mut cfg = SimConfig::vipgran(
             n,
@@ -60,7 +56,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         cfg.threads = args.threads;
         cfg.seed = args.seed;
-        let setup = cfg.validate().map_err(bad_input)?;
+        setups.push((n, cfg.validate().map_err(bad_input)?));
+    }
+    if !args.json {
+        println!(
+            "{:>6} {:>8} {:>12} {:>9} {:>10} {:>9} {:>14}  load (1/5/15 min)",
+            "N", "threads", "dt (s)", "steps", "wall (s)", "rebuilds", "p-steps/s"
+        );
+    }
+    for (n, setup) in setups {
         let steps = (args.periods * setup.steps_per_period() as f64)
             .round()
             .max(1.0) as u64;

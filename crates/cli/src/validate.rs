@@ -18,7 +18,7 @@ pub struct Args {
 
 fn tolerance_text(c: &Check) -> String {
     match c.criterion {
-        Criterion::Relative => format!("±{} rel", c.tolerance),
+        Criterion::Relative => format!("±{:e} rel", c.tolerance),
         Criterion::Absolute => format!("±{:e}", c.tolerance),
         Criterion::Below => "< theory".to_string(),
     }
