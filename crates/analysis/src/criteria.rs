@@ -35,8 +35,9 @@ pub struct CriteriaConfig {
     pub phi_caged_threshold: f64,
     /// Voronoi (caging) on every m-th analysed period only (periods `p` with `p % m == 0`), all
     /// phases of those periods kept; the profiles use every frame. 1 = every period (≥ 1).
-    /// Default: 1. Cost at N = 5643: ~105 ms CPU per Voronoi frame against ~0.4 ms for the two
-    /// profiles, so a run at 60 frames per period spends ≈ 6.3/m CPU-s per period on caging.
+    /// Default: 1. Cost at N = 5643: ~105 ms CPU per Voronoi frame of a uniform gas and ~180 ms
+    /// in a cluster (LIGGGHTS run, A = 5 mm, θ = π), against ~0.4 ms for the two profiles; so a
+    /// run at 60 frames per period spends ≈ 6–11/m CPU-s per period on caging.
     pub caging_every: usize,
 }
 
