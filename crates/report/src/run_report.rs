@@ -19,6 +19,39 @@ pub fn write_run_report(
         run.profile_values(),
     )?;
     let files = save_figure(&profile, &out.join(FIGURES_DIR), "profile")?;
+    let values = |v: &[Option<f64>]| {
+        v.iter()
+            .map(|x| x.unwrap_or(f64::NAN))
+            .collect::<Vec<f64>>()
+    };
+    let mut curves = Vec::new();
+    if !run.delta.is_empty() {
+        curves.push(PhaseCurve {
+            y_label: "δ(ψ) = T − Dmax(ψ) (dimensionless)".into(),
+            values: values(&run.delta),
+            threshold: (0.0, "threshold: cluster below 0".into()),
+        });
+    }
+    if !run.caged_fraction.is_empty() {
+        curves.push(PhaseCurve {
+            y_label: "caged fraction Ncaged(ψ)/N (dimensionless)".into(),
+            values: values(&run.caged_fraction),
+            threshold: (0.05, "threshold: cluster above 0.05".into()),
+        });
+    }
+    let criteria_files = if curves.is_empty() {
+        None
+    } else {
+        let fig = PhaseCurves {
+            title: format!("criteria against phase · {}", run.describe()),
+            curves,
+        };
+        Some(save_figure(
+            &fig,
+            &out.join(FIGURES_DIR),
+            "criteria-vs-phase",
+        )?)
+    };
     let fmt = |v: f64, d: usize| {
         if v.is_finite() {
             format!("{v:.d$}")
@@ -53,6 +86,13 @@ pub fn write_run_report(
             files,
         }],
     };
+    let mut section = section;
+    if let Some(files) = criteria_files {
+        section.figures.push(FigureEntry {
+            caption: "The criteria against phase: δ(ψ) (KS) and the caged fraction, with their thresholds dashed.".into(),
+            files,
+        });
+    }
     let doc = Document {
         title: "granclust run report".into(),
         sections: vec![section],

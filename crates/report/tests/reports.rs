@@ -172,7 +172,12 @@ fn run_report_draws_the_profile_of_a_run_record() {
     std::fs::write(&path, run.to_string()).unwrap();
     let out = dir.path().join("out");
     let (doc, files) = write_run_report(&path, &out, vec![]).unwrap();
-    assert_eq!(doc.figures().count(), 1);
+    assert_eq!(doc.figures().count(), 2);
+    let svg = std::fs::read_to_string(out.join("figures/criteria-vs-phase.svg")).unwrap();
+    assert!(
+        svg.contains("δ(ψ) = T − Dmax(ψ) (dimensionless)")
+            && svg.contains("threshold: cluster above 0.05")
+    );
     assert!(out.join("figures/profile.png").is_file() && out.join("figures/profile.svg").is_file());
     let md = std::fs::read_to_string(files.markdown).unwrap();
     assert!(md.contains("| δmin (KS) | 0.05000 |"), "{md}");
