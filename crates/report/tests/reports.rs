@@ -283,3 +283,48 @@ fn phase_map_uses_full_grid_predictions_where_the_predictor_has_them() {
         map.caption
     );
 }
+
+#[test]
+fn study_report_reads_a_real_results_json_of_granclust_study() {
+    let manifest = env!("CARGO_MANIFEST_DIR");
+    let results = Path::new(manifest).join("tests/data/study_synthetic_385_extrapolation_n.json");
+    let dataset = Path::new(manifest).join("../../../shared/reference/ml/synthetic_385.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let input = StudyReportInput {
+        results,
+        dataset: Some(dataset),
+        phase_pi: 1.0,
+        commands: vec![],
+    };
+    let (doc, files) = write_study_report(&input, dir.path()).unwrap();
+    let stems: Vec<String> = doc
+        .figures()
+        .map(|f| {
+            f.files
+                .png
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    // Two regressors' parity plots, the ROC curves, the confusion tables and the phase map.
+    assert_eq!(stems.len(), 5, "{stems:?}");
+    assert!(
+        stems.contains(&"synthetic-extrapolation-n-map.png".to_string()),
+        "{stems:?}"
+    );
+    assert!(
+        stems.contains(&"synthetic-extrapolation-n-roc.png".to_string()),
+        "{stems:?}"
+    );
+    let md = std::fs::read_to_string(files.markdown).unwrap();
+    assert!(md.contains("results.json format 1"));
+    assert!(
+        md.contains("Best: "),
+        "the study's best-model selection is missing"
+    );
+    assert!(
+        md.contains("--criteria y --splits interpolation,extrapolation-n,extrapolation-a --seed 0")
+    );
+}
