@@ -45,8 +45,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .max()
             .unwrap_or(10);
         println!(
-            "{:<w$}  {:>14}  {:>14}  {:>12}  {:<8} {}",
-            "check", "measured", "theory", "tolerance", "unit", "result"
+            "{:<w$}  {:>14}  {:>14}  {:>12}  {:<8} result",
+            "check", "measured", "theory", "tolerance", "unit"
         );
         for c in &all {
             println!(
