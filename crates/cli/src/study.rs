@@ -39,6 +39,9 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Skip the figures and the HTML report (`OUT/report/`).
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// Maps a library error: user input → exit code 2, a failed fit → 1.
@@ -114,5 +117,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.out.join("results.json").display(),
         models.display()
     );
+    if !args.no_report {
+        let report_dir = args.out.join("report");
+        crate::report::report_study(
+            &args.out,
+            Some(args.dataset.clone()),
+            1.0,
+            &report_dir,
+            vec![],
+        )?;
+        eprintln!("report: {}", report_dir.join("index.html").display());
+    }
     Ok(ExitCode::SUCCESS)
 }

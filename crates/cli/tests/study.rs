@@ -1,0 +1,122 @@
+//! `granclust study` → `granclust predict` end to end on the synthetic reference
+//! set of `shared/reference/ml/` (not physics: a smooth target crossing zero).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn granclust() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granclust"))
+}
+
+fn synthetic_385() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/ml/synthetic_385.csv")
+}
+
+#[test]
+fn study_writes_tables_bundle_and_report_that_predict_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("study");
+    let output = granclust()
+        .args([
+            "study",
+            "--quiet",
+            "--splits",
+            "interpolation,extrapolation-n",
+        ])
+        .arg("--dataset")
+        .arg(synthetic_385())
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // The SPEC §4 table headers are printed.
+    assert!(
+        stdout.contains("RMSE") && stdout.contains("MAE"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("Precision") && stdout.contains("AUC"),
+        "{stdout}"
+    );
+    for file in [
+        "results.json",
+        "results.md",
+        "models/manifest.json",
+        "report/index.html",
+    ] {
+        let path = out.join(file);
+        assert!(
+            std::fs::metadata(&path)
+                .map(|m| m.len() > 0)
+                .unwrap_or(false),
+            "{} missing or empty",
+            path.display()
+        );
+    }
+
+    let output = granclust()
+        .args([
+            "predict",
+            "--particles",
+            "4000",
+            "--amplitude-mm",
+            "3",
+            "--phase-pi",
+            "0.5",
+            "--json",
+        ])
+        .arg("--models")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let answer: serde_json::Value =
+        serde_json::from_slice(&output.stdout).expect("predict --json prints JSON");
+    let text = answer.to_string();
+    assert!(text.contains("cluster") || text.contains("gas"), "{text}");
+
+    // A value outside any sane range is refused with exit code 2, naming it.
+    let output = granclust()
+        .args([
+            "predict",
+            "--particles",
+            "4000",
+            "--amplitude-mm",
+            "300",
+            "--phase-pi",
+            "0.5",
+        ])
+        .arg("--models")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("300"));
+}
+
+#[test]
+fn study_refuses_a_dataset_with_a_missing_column_with_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("bad.csv");
+    std::fs::write(&csv, "N,A,y\n1834,2.0,0.1\n2214,2.5,-0.1\n").unwrap();
+    let output = granclust()
+        .args(["study", "--quiet"])
+        .arg("--dataset")
+        .arg(&csv)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("theta"));
+}
