@@ -75,7 +75,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// Voronoi caging on every m-th analysed period (all phases kept); 1 = every period.
-    #[arg(long, default_value_t = 1)]
+    /// The default 5 keeps the criteria within ~25 % of a run's wall time at N = 5643.
+    #[arg(long, default_value_t = 5)]
     caging_every: u32,
     /// Write LAMMPS-style text dump frames here (OVITO and `granclust analyze` read them).
     #[arg(long)]

@@ -26,7 +26,11 @@ pub struct RunConfig {
     pub dt_s: Option<f64>,
     /// Seed of the insertion and the initial velocities.
     pub seed: u64,
-    /// Voronoi caging on every m-th analysed period (all phases kept). Default: 1.
+    /// Voronoi caging on every m-th analysed period (all phases kept). Default: 5.
+    ///
+    /// Measured at N = 5643, A = 5 mm, θ = π (a cluster; `simulate --caging-every m`):
+    /// the criteria add 100 % to the wall time with m = 1, 42 % with m = 2 and 22 %
+    /// with m = 5; the profile and KS part alone costs about 0.5 ms per frame.
     pub caging_every: u32,
     /// Optional gravity vector (m/s²). Default: none (microgravity).
     #[serde(default)]
@@ -48,7 +52,7 @@ impl Default for RunConfig {
             frames_per_period: 60,
             dt_s: None,
             seed: DEFAULT_SEED,
-            caging_every: 1,
+            caging_every: 5,
             gravity: [0.0; 3],
         }
     }
