@@ -151,7 +151,18 @@ pub struct SimConfig {
     pub initial_speed: f64,
     /// Verlet-list skin, in diameters. Default: 0.4.
     pub skin_diameters: f64,
+    /// Largest overlap a step may produce, as a fraction of d, before it is declared
+    /// unstable ([`crate::StepError::Overlap`]), in (0, 0.5]. Default: 0.10 (issue #2).
+    /// With the soft Y = 5 MPa of SPEC §1 a head-on Hertz impact reaches 10 % of d at
+    /// about 1.2 m/s bead–wall and 1.4 m/s bead–bead, speeds that dilute gases at
+    /// A ≥ 3.5 mm reach physically (Fermi acceleration): raise it to accept them.
+    pub max_overlap_fraction: f64,
 }
+
+/// Default of [`SimConfig::max_overlap_fraction`]: 10 % of d (issue #2).
+pub const DEFAULT_MAX_OVERLAP_FRACTION: f64 = 0.10;
+/// Largest accepted [`SimConfig::max_overlap_fraction`] (an overlap of half a diameter).
+pub const MAX_OVERLAP_FRACTION_LIMIT: f64 = 0.5;
 
 /// Default seed of a run (printed by the CLI).
 pub const DEFAULT_SEED: u64 = 20_240_601;
@@ -175,6 +186,7 @@ impl Default for SimConfig {
             piston_motion: PistonMotion::Sinusoidal,
             initial_speed: 0.1,
             skin_diameters: 0.4,
+            max_overlap_fraction: DEFAULT_MAX_OVERLAP_FRACTION,
         }
     }
 }
@@ -288,6 +300,15 @@ impl SimConfig {
         }
         finite_non_negative("initial_speed", self.initial_speed, "use e.g. 0.1 (m/s)")?;
         finite_positive("skin_diameters", self.skin_diameters, "use e.g. 0.4")?;
+        let f = self.max_overlap_fraction;
+        if !(f.is_finite() && f > 0.0 && f <= MAX_OVERLAP_FRACTION_LIMIT) {
+            return Err(ConfigError::OutOfRange {
+                name: "max_overlap_fraction",
+                value: f,
+                allowed: "(0, 0.5]",
+                fix: "use the default 0.1, or e.g. 0.2 to accept faster physical impacts".into(),
+            });
+        }
 
         let d = m.diameter;
         let limit = MIN_PISTON_GAP_DIAMETERS * d;

@@ -128,9 +128,13 @@ pub enum StepError {
         /// Position z (m).
         z: f64,
     },
-    /// An overlap above 10 % of the diameter.
+    /// An overlap above `max_overlap_fraction` of the diameter (default 10 %).
     #[error(
-        "step {step}: particle {particle} overlaps {other} by {overlap:.4e} m, above the limit {limit:.4e} m (10 % of d); reduce dt (try half)"
+        "step {step}: particle {particle} overlaps {other} by {overlap:.4e} m, above the limit {limit:.4e} m ({fraction} of d). \
+         A head-on Hertz impact of this material reaches that overlap at about {impact_speed:.2} m/s: \
+         either a bead really hit this fast (a physical impact, e.g. Fermi acceleration in a dilute gas; \
+         accept it with a larger max_overlap_fraction, or use a stiffer material or a weaker drive), \
+         or, if dt was overridden, the integration is unstable (use the auto dt)"
     )]
     Overlap {
         /// Step at which it was detected.
@@ -143,5 +147,10 @@ pub enum StepError {
         overlap: f64,
         /// The limit (m).
         limit: f64,
+        /// The limit as a fraction of d (`SimConfig::max_overlap_fraction`).
+        fraction: f64,
+        /// Head-on impact speed at which an undamped Hertz contact of this pair type
+        /// (bead–bead or bead–wall) reaches the limit (m/s).
+        impact_speed: f64,
     },
 }

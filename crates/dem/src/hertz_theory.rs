@@ -15,3 +15,22 @@ pub fn contact_duration(m_eff: f64, r_eff: f64, y_eff: f64, v: f64) -> f64 {
 pub fn max_overlap(m_eff: f64, r_eff: f64, y_eff: f64, v: f64) -> f64 {
     (15.0 * m_eff * v * v / (16.0 * y_eff * r_eff.sqrt())).powf(0.4)
 }
+
+/// Inverse of [`max_overlap`]: the head-on impact speed v = √(16 Y* √R* δ^{5/2} / (15 m*))
+/// (m/s) at which an undamped Hertz contact reaches the overlap `delta` (m).
+pub fn impact_speed_for_overlap(m_eff: f64, r_eff: f64, y_eff: f64, delta: f64) -> f64 {
+    (16.0 * y_eff * r_eff.sqrt() * delta * delta * delta.sqrt() / (15.0 * m_eff)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn impact_speed_for_overlap_inverts_max_overlap() {
+        let (m, r, y) = (4.571e-6, 5e-4, 2.747e6);
+        let v = 0.7;
+        let back = impact_speed_for_overlap(m, r, y, max_overlap(m, r, y, v));
+        assert!((back - v).abs() < 1e-12, "{back}");
+    }
+}

@@ -12,6 +12,8 @@
 //! tangential history stay identical. Results are therefore bit-identical for any
 //! thread count and any machine with IEEE-754 f64 (no fused multiply-add is requested).
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use crate::config::{SimSetup, piston_positions, piston_velocities};
@@ -20,8 +22,9 @@ use crate::error::{ConfigError, StepError};
 use crate::insertion::insert;
 use crate::neighbours::{CellGrid, VerletList};
 
-/// Largest allowed overlap, as a fraction of d, before a step is declared unstable.
-pub const MAX_OVERLAP_FRACTION: f64 = 0.10;
+/// Default largest overlap, as a fraction of d, before a step is declared unstable
+/// (the run's own limit is [`crate::SimConfig::max_overlap_fraction`]).
+pub const MAX_OVERLAP_FRACTION: f64 = crate::config::DEFAULT_MAX_OVERLAP_FRACTION;
 /// Moment of inertia of a solid sphere, I = (2/5) m R².
 pub const SPHERE_INERTIA_FACTOR: f64 = 0.4;
 /// Blocks of beads per worker thread in the parallel loops.
@@ -46,6 +49,11 @@ pub struct World {
     pos: [Vec<f64>; 3],
     /// Look-ahead positions x(t + δt) (m), written by the force pass.
     pos_next: [Vec<f64>; 3],
+    /// x(t) again, one [x, y, z] per bead: the pair pass gathers a neighbour's
+    /// position from one cache line instead of three arrays.
+    pos3: Vec<[f64; 3]>,
+    /// x(t + δt), one [x, y, z] per bead, written by the force pass.
+    pos3_next: Vec<[f64; 3]>,
     /// Velocities and spins at time() (m/s, rad/s): vx, vy, vz, ωx, ωy, ωz.
     vel: [Vec<f64>; 6],
     /// v(t − δt/2), ω(t − δt/2): the velocities the contacts at t see.
@@ -57,13 +65,19 @@ pub struct World {
     /// Bit w set while bead i touches wall w.
     wall_touch: Vec<u8>,
     radius: Vec<f64>,
+    /// Bead i is in at least one touching pair at this step: set by the pair pass (for
+    /// both beads, from any block: a monotone flag, so the outcome does not depend on
+    /// the order), read and cleared by the force pass, which skips the scan of the
+    /// neighbour row of a bead without contacts.
+    in_contact: Vec<AtomicBool>,
     list: VerletList,
     grid: CellGrid,
     x_ref: Vec<[f64; 3]>,
     blocks: Vec<usize>,
     rebuilds: u64,
-    /// Largest squared displacement of x(t + δt) since the last list build (m²).
-    next_disp2: f64,
+    /// The two largest squared displacements of x(t + δt) since the last list build,
+    /// largest first (m²).
+    next_disp2: [f64; 2],
     k: Kernel,
 }
 
@@ -90,6 +104,10 @@ struct Kernel {
     pw: PairConstants,
     law: ContactLaw,
     max_overlap: f64,
+    max_overlap_fraction: f64,
+    /// Impact speeds reaching `max_overlap`, bead–bead and bead–wall (m/s).
+    limit_speed_pp: f64,
+    limit_speed_pw: f64,
     skin: f64,
 }
 
@@ -100,6 +118,20 @@ struct WallState {
     pos: [f64; 6],
     v_lo: f64,
     v_hi: f64,
+}
+
+/// The two largest of `top` (largest first) and `d2`; a NaN counts as +∞ (it forces a
+/// rebuild and is reported at the next step).
+#[inline(always)]
+fn top_two(top: [f64; 2], d2: f64) -> [f64; 2] {
+    let d2 = if d2.is_nan() { f64::INFINITY } else { d2 };
+    if d2 > top[0] {
+        [d2, top[0]]
+    } else if d2 > top[1] {
+        [top[0], d2]
+    } else {
+        top
+    }
 }
 
 #[inline(always)]
@@ -152,11 +184,13 @@ struct ForceBlock<'a> {
     vel: [&'a mut [f64]; 6],
     half_next: &'a mut [[f64; 6]],
     pos_next: [&'a mut [f64]; 3],
+    pos3_next: &'a mut [[f64; 3]],
 }
 
 /// What a block of the force pass reports.
 struct BlockOut {
-    max_disp2: f64,
+    /// The two largest squared displacements in the block, largest first (m²).
+    max_disp2: [f64; 2],
     error: Option<StepError>,
 }
 
@@ -246,7 +280,20 @@ impl World {
             pp: setup.pp,
             pw: setup.pw,
             law: c.contact,
-            max_overlap: MAX_OVERLAP_FRACTION * m.diameter,
+            max_overlap: c.max_overlap_fraction * m.diameter,
+            max_overlap_fraction: c.max_overlap_fraction,
+            limit_speed_pp: crate::hertz_theory::impact_speed_for_overlap(
+                setup.pp.m_eff,
+                setup.pp.r_eff,
+                setup.pp.y_eff,
+                c.max_overlap_fraction * m.diameter,
+            ),
+            limit_speed_pw: crate::hertz_theory::impact_speed_for_overlap(
+                setup.pw.m_eff,
+                setup.pw.r_eff,
+                setup.pw.y_eff,
+                c.max_overlap_fraction * m.diameter,
+            ),
             skin,
         };
         let amp = if c.piston_motion == crate::config::PistonMotion::Sinusoidal {
@@ -263,19 +310,22 @@ impl World {
             pool,
             step: 0,
             pos_next: pos.clone(),
+            pos3: (0..n).map(|i| [pos[0][i], pos[1][i], pos[2][i]]).collect(),
+            pos3_next: (0..n).map(|i| [pos[0][i], pos[1][i], pos[2][i]]).collect(),
             pos,
             vel,
             half_next: half.clone(),
             half,
             wall_hist: vec![[[0.0; 3]; 6]; n],
             wall_touch: vec![0; n],
+            in_contact: (0..n).map(|_| AtomicBool::new(false)).collect(),
             radius: vec![r; n],
             list: VerletList::default(),
             grid,
             x_ref: vec![[0.0; 3]; n],
             blocks: Vec::new(),
             rebuilds: 0,
-            next_disp2: 0.0,
+            next_disp2: [0.0; 2],
             k,
         };
         w.rebuild();
@@ -348,10 +398,14 @@ impl World {
 
     fn step_inner(&mut self) -> Result<(), StepError> {
         std::mem::swap(&mut self.pos, &mut self.pos_next);
+        std::mem::swap(&mut self.pos3, &mut self.pos3_next);
         std::mem::swap(&mut self.half, &mut self.half_next);
         self.step += 1;
-        let half_skin = 0.5 * self.k.skin;
-        if self.next_disp2 > half_skin * half_skin {
+        // A pair outside the list (farther than 2R + skin at the build) can touch only
+        // once the displacements of its two beads add up to more than the skin: rebuild
+        // when the two largest do (a NaN is stored as ∞, so it rebuilds too).
+        let [d1, d2] = self.next_disp2;
+        if d1.sqrt() + d2.sqrt() > self.k.skin {
             self.rebuild();
         }
         self.force_pass(false)
@@ -372,6 +426,7 @@ impl World {
             walls,
             initial,
             pos: [&self.pos[0], &self.pos[1], &self.pos[2]],
+            pos3: &self.pos3,
             half: &self.half,
             x_ref: &self.x_ref,
             start: &self.list.start,
@@ -380,6 +435,7 @@ impl World {
             mirror: &self.list.mirror,
             pair_out: &[],
             touching: &[],
+            in_contact: &self.in_contact,
         };
         // Pass 1: every touching pair once (entry (i, j), j > i).
         let pair_blocks: Vec<PairBlock> = split_by(&mut self.list.hist, &hist_bounds)
@@ -406,21 +462,26 @@ impl World {
         let hns = split_by(&mut self.half_next, bounds);
         let vels = split_each(&mut self.vel, bounds);
         let pns = split_each(&mut self.pos_next, bounds);
+        let p3s = split_by(&mut self.pos3_next, bounds);
         let blocks: Vec<ForceBlock> = whs
             .into_iter()
             .zip(wts)
             .zip(hns)
             .zip(vels)
             .zip(pns)
+            .zip(p3s)
             .enumerate()
             .map(
-                |(bi, ((((wall_hist, wall_touch), half_next), vel), pos_next))| ForceBlock {
-                    first: bounds[bi],
-                    wall_hist,
-                    wall_touch,
-                    vel,
-                    half_next,
-                    pos_next,
+                |(bi, (((((wall_hist, wall_touch), half_next), vel), pos_next), pos3_next))| {
+                    ForceBlock {
+                        first: bounds[bi],
+                        wall_hist,
+                        wall_touch,
+                        vel,
+                        half_next,
+                        pos_next,
+                        pos3_next,
+                    }
                 },
             )
             .collect();
@@ -430,7 +491,9 @@ impl World {
             ..ctx
         };
         let outs: Vec<BlockOut> = blocks.into_par_iter().map(|b| ctx.run_block(b)).collect();
-        self.next_disp2 = outs.iter().fold(0.0f64, |m, o| m.max(o.max_disp2));
+        self.next_disp2 = outs.iter().fold([0.0f64; 2], |m, o| {
+            top_two(top_two(m, o.max_disp2[0]), o.max_disp2[1])
+        });
         let first_pair_error = pair_errors.into_iter().flatten().next();
         match first_pair_error.or_else(|| outs.into_iter().find_map(|o| o.error)) {
             Some(e) => Err(e),
@@ -603,6 +666,7 @@ impl World {
             walls: self.wall_state(self.time()),
             initial: false,
             pos: [&self.pos[0], &self.pos[1], &self.pos[2]],
+            pos3: &self.pos3,
             half: &self.half,
             x_ref: &self.x_ref,
             start: &self.list.start,
@@ -611,6 +675,7 @@ impl World {
             mirror: &self.list.mirror,
             pair_out: &self.list.pair_out,
             touching: &self.list.touching,
+            in_contact: &self.in_contact,
         };
         let mut out = Vec::new();
         for i in 0..self.len() {
@@ -666,6 +731,7 @@ struct ForceCtx<'a> {
     walls: WallState,
     initial: bool,
     pos: [&'a [f64]; 3],
+    pos3: &'a [[f64; 3]],
     half: &'a [[f64; 6]],
     x_ref: &'a [[f64; 3]],
     start: &'a [u32],
@@ -674,6 +740,7 @@ struct ForceCtx<'a> {
     mirror: &'a [u32],
     pair_out: &'a [[f64; 6]],
     touching: &'a [bool],
+    in_contact: &'a [AtomicBool],
 }
 
 impl ForceCtx<'_> {
@@ -805,6 +872,8 @@ impl ForceCtx<'_> {
                     other: WALL_NAMES[wi].to_string(),
                     overlap: k.r - dist,
                     limit: k.max_overlap,
+                    fraction: k.max_overlap_fraction,
+                    impact_speed: k.limit_speed_pw,
                 });
             }
         }
@@ -827,16 +896,16 @@ impl ForceCtx<'_> {
 
     fn run_pairs(&self, b: PairBlock) -> Option<StepError> {
         let mut error = None;
-        let [x, y, z] = self.pos;
         let d2 = 4.0 * self.k.r * self.k.r;
         for i in b.first..b.last {
             let (u, e) = (self.upper[i] as usize, self.start[i + 1] as usize);
-            let (xi, yi, zi) = (x[i], y[i], z[i]);
+            let [xi, yi, zi] = self.pos3[i];
             for q in u..e {
                 // Here j > i always, so i is body a (as in `pair`).
                 let j = self.nbr[q] as usize;
                 let l = q - b.base;
-                let dv = [x[j] - xi, y[j] - yi, z[j] - zi];
+                let pj = &self.pos3[j];
+                let dv = [pj[0] - xi, pj[1] - yi, pj[2] - zi];
                 let r2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
                 if r2 >= d2 {
                     // Contact closed (or never opened): delete its history.
@@ -849,6 +918,9 @@ impl ForceCtx<'_> {
                 let (f, t, delta) = self.pair_contact(i, i, j, dv, r2, &mut b.hist[l]);
                 b.pair_out[l] = [f[0], f[1], f[2], t[0], t[1], t[2]];
                 b.touching[l] = true;
+                // Relaxed: the join between the two passes orders these stores.
+                self.in_contact[i].store(true, Ordering::Relaxed);
+                self.in_contact[j].store(true, Ordering::Relaxed);
                 if delta > self.k.max_overlap && error.is_none() {
                     error = Some(StepError::Overlap {
                         step: self.step,
@@ -856,6 +928,8 @@ impl ForceCtx<'_> {
                         other: format!("particle {j}"),
                         overlap: delta,
                         limit: self.k.max_overlap,
+                        fraction: self.k.max_overlap_fraction,
+                        impact_speed: self.k.limit_speed_pp,
                     });
                 }
             }
@@ -867,7 +941,7 @@ impl ForceCtx<'_> {
         let k = &self.k;
         let w = &self.walls;
         let mut error: Option<StepError> = None;
-        let mut max_disp2 = 0.0f64;
+        let mut max_disp2 = [0.0f64; 2];
         let [bvx, bvy, bvz, bwx, bwy, bwz] = b.vel;
         let [nx, ny, nz] = b.pos_next;
         let hv = 0.5 * k.dt * k.inv_m;
@@ -886,24 +960,29 @@ impl ForceCtx<'_> {
                 self.upper[i] as usize,
                 self.start[i + 1] as usize,
             );
-            // Row order (sorted by j): the lower neighbours' pairs, seen from body b…
-            for q in s..u {
-                let m = self.mirror[q] as usize;
-                if self.touching[m] {
-                    let po = &self.pair_out[m];
-                    for c in 0..3 {
-                        f[c] -= po[c];
-                        f[3 + c] += po[3 + c];
+            // A bead without touching pairs adds nothing: skip its row. The flag is
+            // cleared here for the next pair pass (bead i belongs to this block only).
+            if self.in_contact[i].load(Ordering::Relaxed) {
+                self.in_contact[i].store(false, Ordering::Relaxed);
+                // Row order (sorted by j): the lower neighbours' pairs, seen from body b…
+                for q in s..u {
+                    let m = self.mirror[q] as usize;
+                    if self.touching[m] {
+                        let po = &self.pair_out[m];
+                        for c in 0..3 {
+                            f[c] -= po[c];
+                            f[3 + c] += po[3 + c];
+                        }
                     }
                 }
-            }
-            // …then the upper ones, from body a.
-            for q in u..e {
-                if self.touching[q] {
-                    let po = &self.pair_out[q];
-                    for c in 0..3 {
-                        f[c] += po[c];
-                        f[3 + c] += po[3 + c];
+                // …then the upper ones, from body a.
+                for q in u..e {
+                    if self.touching[q] {
+                        let po = &self.pair_out[q];
+                        for c in 0..3 {
+                            f[c] += po[c];
+                            f[3 + c] += po[3 + c];
+                        }
                     }
                 }
             }
@@ -972,17 +1051,11 @@ impl ForceCtx<'_> {
             nx[l] = q[0];
             ny[l] = q[1];
             nz[l] = q[2];
+            b.pos3_next[l] = q;
             let r0 = &self.x_ref[i];
             let (dx, dy, dz) = (q[0] - r0[0], q[1] - r0[1], q[2] - r0[2]);
             let d2 = dx * dx + dy * dy + dz * dz;
-            // A NaN displacement forces a rebuild (and is reported at the next step).
-            max_disp2 = if d2 <= max_disp2 {
-                max_disp2
-            } else if d2.is_nan() {
-                f64::INFINITY
-            } else {
-                d2
-            };
+            max_disp2 = top_two(max_disp2, d2);
             let suspicious = max_wall > k.max_overlap
                 || !(p[0] + p[1] + p[2]).is_finite()
                 || !(v[0] + v[1] + v[2] + v[3] + v[4] + v[5]).is_finite();

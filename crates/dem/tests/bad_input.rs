@@ -153,3 +153,56 @@ fn dump_has_the_lammps_items() {
     assert_eq!(first[2], w.x()[0]);
     assert_eq!(first[8], 5e-4);
 }
+
+#[test]
+fn max_overlap_fraction_outside_zero_to_half_is_refused() {
+    for f in [0.0, -0.1, 0.6, f64::NAN] {
+        let c = SimConfig {
+            max_overlap_fraction: f,
+            ..SimConfig::default()
+        };
+        assert!(
+            matches!(
+                err(c),
+                ConfigError::OutOfRange {
+                    name: "max_overlap_fraction",
+                    ..
+                }
+            ),
+            "{f}"
+        );
+    }
+}
+
+/// A bead hitting a wall at 2 m/s overlaps it by more than 10 % of d (Hertz: the
+/// limit is reached at about 1.2 m/s bead–wall for Y = 5 MPa): the error names that
+/// speed and the remedies, and a larger `max_overlap_fraction` accepts the impact.
+#[test]
+fn fast_physical_impact_reports_the_limit_speed_and_a_larger_limit_accepts_it() {
+    use granclust_dem::{PistonMotion, StepError};
+    let run = |fraction: f64| {
+        let c = SimConfig {
+            n_particles: 1,
+            piston_motion: PistonMotion::Fixed,
+            max_overlap_fraction: fraction,
+            ..SimConfig::default()
+        };
+        let setup = c.validate().expect("valid");
+        let steps = (1e-3 / setup.dt()) as u64;
+        let mut w = World::from_state(setup, &[[0.0, 0.014, 0.0]], &[[0.0, 2.0, 0.0]], &[[0.0; 3]])
+            .expect("state");
+        w.advance(steps)
+    };
+    match run(0.10) {
+        Err(e @ StepError::Overlap { impact_speed, .. }) => {
+            assert!((1.1..1.3).contains(&impact_speed), "{impact_speed}");
+            let text = e.to_string();
+            assert!(
+                text.contains("max_overlap_fraction") && !text.contains("try half"),
+                "{text}"
+            );
+        }
+        other => panic!("expected an overlap error, got {other:?}"),
+    }
+    assert!(run(0.3).is_ok());
+}
