@@ -1,8 +1,13 @@
-//! Neighbour search: a uniform cell grid builds a full Verlet list (every pair (i, j)
+//! Neighbour search: a uniform cell grid builds (rows in parallel) a full Verlet list (every pair (i, j)
 //! with |ri − rj| < 2R + skin appears in the lists of both i and j, sorted by j).
 //! The tangential history of each entry lives beside it and is carried across
 //! rebuilds. The list is rebuilt when a bead has moved more than skin/2 since the
 //! last build, so no pair closer than 2R is ever missing.
+
+use rayon::prelude::*;
+
+/// Beads per parallel task of the list build.
+const ROW_CHUNK: usize = 256;
 
 /// Largest number of grid cells along one axis (the grid is clamped beyond it).
 const MAX_CELLS_PER_AXIS: usize = 512;
@@ -132,26 +137,42 @@ impl VerletList {
     pub fn rebuild(&mut self, grid: &mut CellGrid, x: &[f64], y: &[f64], z: &[f64], cutoff: f64) {
         let n = x.len();
         grid.bin(x, y, z);
+        let grid = &*grid;
         let c2 = cutoff * cutoff;
-        let mut start = Vec::with_capacity(n + 1);
-        let mut js: Vec<u32> = Vec::with_capacity(self.j.len().max(4 * n));
-        start.push(0u32);
-        for i in 0..n {
-            let (xi, yi, zi) = (x[i], y[i], z[i]);
-            let row0 = js.len();
-            grid.for_each_near([xi, yi, zi], |j| {
-                let j = j as usize;
-                if j != i {
-                    let dx = x[j] - xi;
-                    let dy = y[j] - yi;
-                    let dz = z[j] - zi;
-                    if dx * dx + dy * dy + dz * dz < c2 {
-                        js.push(j as u32);
-                    }
+        // Rows in parallel, in fixed chunks of beads (each row is sorted, so the list
+        // does not depend on the chunking or the thread count), then concatenated.
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(ROW_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut js: Vec<u32> = Vec::new();
+                let mut ends = Vec::with_capacity(ROW_CHUNK);
+                for i in c * ROW_CHUNK..n.min((c + 1) * ROW_CHUNK) {
+                    let (xi, yi, zi) = (x[i], y[i], z[i]);
+                    let row0 = js.len();
+                    grid.for_each_near([xi, yi, zi], |j| {
+                        let j = j as usize;
+                        if j != i {
+                            let dx = x[j] - xi;
+                            let dy = y[j] - yi;
+                            let dz = z[j] - zi;
+                            if dx * dx + dy * dy + dz * dz < c2 {
+                                js.push(j as u32);
+                            }
+                        }
+                    });
+                    js[row0..].sort_unstable();
+                    ends.push(js.len() as u32);
                 }
-            });
-            js[row0..].sort_unstable();
-            start.push(js.len() as u32);
+                (js, ends)
+            })
+            .collect();
+        let mut start = Vec::with_capacity(n + 1);
+        let mut js: Vec<u32> = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
+        start.push(0u32);
+        for (cj, ends) in &chunks {
+            let base = js.len() as u32;
+            js.extend_from_slice(cj);
+            start.extend(ends.iter().map(|&e| base + e));
         }
         let mut hist = vec![[0.0; 3]; js.len()];
         if self.start.len() == n + 1 {

@@ -27,8 +27,9 @@ use crate::neighbours::{CellGrid, VerletList};
 pub const MAX_OVERLAP_FRACTION: f64 = crate::config::DEFAULT_MAX_OVERLAP_FRACTION;
 /// Moment of inertia of a solid sphere, I = (2/5) m R².
 pub const SPHERE_INERTIA_FACTOR: f64 = 0.4;
-/// Blocks of beads per worker thread in the parallel loops.
-const BLOCKS_PER_THREAD: usize = 2;
+/// Blocks of beads per worker thread in the parallel loops (4 measured ~10 % faster than
+/// 2 at N = 5643 on 2 cores: finer blocks even out the uneven cost of contact-rich beads).
+const BLOCKS_PER_THREAD: usize = 4;
 
 /// Names of the six walls, in the order of [`World::walls`].
 pub const WALL_NAMES: [&str; 6] = [
@@ -328,9 +329,9 @@ impl World {
             next_disp2: [0.0; 2],
             k,
         };
-        w.rebuild();
-        // Forces at t = 0: the given velocities stay, the look-ahead x(δt) is computed.
         let pool = std::sync::Arc::clone(&w.pool);
+        pool.install(|| w.rebuild());
+        // Forces at t = 0: the given velocities stay, the look-ahead x(δt) is computed.
         pool.install(|| w.force_pass(true))
             .map_err(|e| ConfigError::BadState(e.to_string()))?;
         Ok(w)
@@ -563,7 +564,8 @@ impl World {
     }
     /// Forces the Verlet list to be rebuilt now (tests).
     pub fn rebuild_neighbours(&mut self) {
-        self.rebuild();
+        let pool = std::sync::Arc::clone(&self.pool);
+        pool.install(|| self.rebuild());
     }
     /// Pistons (x_left = x2(t), x_right = x1(t)) (m), closed form at time().
     pub fn pistons(&self) -> (f64, f64) {
