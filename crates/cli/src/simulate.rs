@@ -75,9 +75,15 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// Voronoi caging on every m-th analysed period (all phases kept); 1 = every period.
-    /// The default 5 keeps the criteria within ~25 % of a run's wall time at N = 5643.
-    #[arg(long, default_value_t = 5)]
+    /// The default 10 keeps the criteria at ~16 % of a run's wall time at N = 5643
+    /// (27 % with 5, 100 % with 1).
+    #[arg(long, default_value_t = 10)]
     caging_every: u32,
+    /// Stop as unstable when an overlap exceeds this fraction of d (allowed: (0, 0.5]).
+    /// With Y = 5 MPa a head-on impact at ~1.4 m/s reaches 0.1 d: raise it for dilute,
+    /// strongly driven gases whose beads really move that fast.
+    #[arg(long, default_value_t = 0.10)]
+    max_overlap: f64,
     /// Write LAMMPS-style text dump frames here (OVITO and `granclust analyze` read them).
     #[arg(long)]
     dump: Option<PathBuf>,
@@ -109,6 +115,7 @@ impl Args {
             seed: self.seed,
             caging_every: self.caging_every,
             gravity: [0.0; 3],
+            max_overlap_fraction: self.max_overlap,
         }
     }
 }

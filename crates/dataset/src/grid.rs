@@ -402,6 +402,7 @@ impl Grid {
                     seed: point_seed(base, grid_index, replica),
                     caging_every: spec.protocol.caging_every,
                     gravity: spec.physics.gravity,
+                    max_overlap_fraction: granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION,
                 },
             }
         };

@@ -26,15 +26,27 @@ pub struct RunConfig {
     pub dt_s: Option<f64>,
     /// Seed of the insertion and the initial velocities.
     pub seed: u64,
-    /// Voronoi caging on every m-th analysed period (all phases kept). Default: 5.
+    /// Voronoi caging on every m-th analysed period (all phases kept). Default: 10.
     ///
-    /// Measured at N = 5643, A = 5 mm, θ = π (a cluster; `simulate --caging-every m`):
-    /// the criteria add 100 % to the wall time with m = 1, 42 % with m = 2 and 22 %
-    /// with m = 5; the profile and KS part alone costs about 0.5 ms per frame.
+    /// Measured at N = 5643, A = 5 mm, θ = π (a cluster; `simulate --caging-every m`,
+    /// 10 analysed periods): the criteria add 27 % to the wall time with m = 5 and
+    /// 16 % with m = 10 (100 % with m = 1 on the slower engine of 0.1.0+f6899ef).
+    /// With the 60 analysed periods of the reference protocol, m = 10 still averages
+    /// every phase over 6 periods; on a LIGGGHTS steady state φcaged moved by at most
+    /// 0.001 between m = 1, 2 and 5.
     pub caging_every: u32,
     /// Optional gravity vector (m/s²). Default: none (microgravity).
     #[serde(default)]
     pub gravity: [f64; 3],
+    /// Largest overlap, as a fraction of d, before a run stops as unstable.
+    /// Default: 0.10. With Y = 5 MPa a head-on impact reaches 0.1 d at about
+    /// 1.4 m/s (bead–bead), which dilute gases at large A can reach physically.
+    #[serde(default = "default_max_overlap_fraction")]
+    pub max_overlap_fraction: f64,
+}
+
+fn default_max_overlap_fraction() -> f64 {
+    granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION
 }
 
 /// The default seed of a run: fixed, printed by `simulate`.
@@ -52,8 +64,9 @@ impl Default for RunConfig {
             frames_per_period: 60,
             dt_s: None,
             seed: DEFAULT_SEED,
-            caging_every: 5,
+            caging_every: 10,
             gravity: [0.0; 3],
+            max_overlap_fraction: default_max_overlap_fraction(),
         }
     }
 }

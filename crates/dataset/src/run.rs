@@ -90,6 +90,7 @@ pub fn sim_config(cfg: &RunConfig, threads: usize) -> SimConfig {
     sim.seed = cfg.seed;
     sim.threads = threads;
     sim.gravity = cfg.gravity;
+    sim.max_overlap_fraction = cfg.max_overlap_fraction;
     sim
 }
 
