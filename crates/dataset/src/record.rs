@@ -49,8 +49,8 @@ fn default_max_overlap_fraction() -> f64 {
     granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION
 }
 
-/// The default seed of a run: fixed, printed by `simulate`.
-pub const DEFAULT_SEED: u64 = 20_261_214;
+/// The default seed of a run: fixed, printed by `simulate` (the engine's default).
+pub const DEFAULT_SEED: u64 = granclust_dem::DEFAULT_SEED;
 
 impl Default for RunConfig {
     fn default() -> Self {
