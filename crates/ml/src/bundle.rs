@@ -443,39 +443,17 @@ impl Bundle {
 
     /// Loads the regressor `id` of a criterion.
     pub fn regressor(&self, c: &CriterionEntry, id: &str) -> Result<Regressor, MlError> {
-        let e = c
-            .regressors
-            .iter()
-            .find(|m| m.id == id)
-            .ok_or_else(|| MlError::Unknown {
-                what: format!("{} regressor", c.criterion.id()),
-                name: id.into(),
-                known: c
-                    .regressors
-                    .iter()
-                    .map(|m| m.id.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
+        let e = find_model(&c.regressors, id, || {
+            format!("{} regressor", c.criterion.id())
+        })?;
         self.read(&e.file)
     }
 
     /// Loads the classifier `id` of a criterion.
     pub fn classifier(&self, c: &CriterionEntry, id: &str) -> Result<Classifier, MlError> {
-        let e = c
-            .classifiers
-            .iter()
-            .find(|m| m.id == id)
-            .ok_or_else(|| MlError::Unknown {
-                what: format!("{} classifier", c.criterion.id()),
-                name: id.into(),
-                known: c
-                    .classifiers
-                    .iter()
-                    .map(|m| m.id.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
+        let e = find_model(&c.classifiers, id, || {
+            format!("{} classifier", c.criterion.id())
+        })?;
         self.read(&e.file)
     }
 
@@ -564,4 +542,24 @@ impl Predictor {
         }
         Ok(answers)
     }
+}
+
+/// The bundle entry of model `id`, or an error naming the models the bundle has.
+fn find_model<'a>(
+    entries: &'a [ModelEntry],
+    id: &str,
+    what: impl FnOnce() -> String,
+) -> Result<&'a ModelEntry, MlError> {
+    entries
+        .iter()
+        .find(|m| m.id == id)
+        .ok_or_else(|| MlError::Unknown {
+            what: what(),
+            name: id.into(),
+            known: entries
+                .iter()
+                .map(|m| m.id.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
 }
