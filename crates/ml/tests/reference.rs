@@ -180,11 +180,7 @@ fn random_forest_regressor_agrees_with_scikit_learn_within_bootstrap_noise() {
             "{name} rmse {}",
             r.test.rmse
         );
-        assert!(
-            (r.test.r2 - num(&s["r2"])).abs() < 0.02,
-            "{name} r2 {}",
-            r.test.r2
-        );
+        assert_within(r.test.r2, num(&s["r2"]), 0.02, &format!("{name} r2"));
     }
 }
 
@@ -227,15 +223,17 @@ fn boosted_trees_agree_with_xgboost() {
         );
         let c = ours_cls(sr, "gbdt");
         let s = &sk_cls(&sk, name, "xgboost")["test"];
-        assert!(
-            (c.test.accuracy - num(&s["accuracy"])).abs() < 0.01,
-            "{name} acc {}",
-            c.test.accuracy
+        assert_within(
+            c.test.accuracy,
+            num(&s["accuracy"]),
+            0.01,
+            &format!("{name} acc"),
         );
-        assert!(
-            (c.test.auc - num(&s["roc_auc"])).abs() < 0.005,
-            "{name} auc {}",
-            c.test.auc
+        assert_within(
+            c.test.auc,
+            num(&s["roc_auc"]),
+            0.005,
+            &format!("{name} auc"),
         );
     }
 }
@@ -252,15 +250,17 @@ fn svc_agrees_with_scikit_learn() {
     {
         let c = ours_cls(sr, "svc");
         let s = &sk_cls(&sk, name, "svc_rbf_C2_g0.1")["test"];
-        assert!(
-            (c.test.accuracy - num(&s["accuracy"])).abs() < 0.03,
-            "{name} acc {}",
-            c.test.accuracy
+        assert_within(
+            c.test.accuracy,
+            num(&s["accuracy"]),
+            0.03,
+            &format!("{name} acc"),
         );
-        assert!(
-            (c.test.auc - num(&s["roc_auc"])).abs() < 0.005,
-            "{name} auc {}",
-            c.test.auc
+        assert_within(
+            c.test.auc,
+            num(&s["roc_auc"]),
+            0.005,
+            &format!("{name} auc"),
         );
     }
 }
@@ -277,16 +277,13 @@ fn random_forest_classifier_agrees_with_scikit_learn_within_bootstrap_noise() {
     {
         let c = ours_cls(sr, "random_forest");
         let s = &sk_cls(&sk, name, "random_forest")["test"];
-        assert!(
-            (c.test.accuracy - num(&s["accuracy"])).abs() < 0.03,
-            "{name} acc {}",
-            c.test.accuracy
+        assert_within(
+            c.test.accuracy,
+            num(&s["accuracy"]),
+            0.03,
+            &format!("{name} acc"),
         );
-        assert!(
-            (c.test.auc - num(&s["roc_auc"])).abs() < 0.01,
-            "{name} auc {}",
-            c.test.auc
-        );
+        assert_within(c.test.auc, num(&s["roc_auc"]), 0.01, &format!("{name} auc"));
     }
 }
 
@@ -303,16 +300,13 @@ fn decision_tree_agrees_with_scikit_learn() {
     {
         let c = ours_cls(sr, "decision_tree");
         let s = &sk_cls(&sk, name, "decision_tree")["test"];
-        assert!(
-            (c.test.accuracy - num(&s["accuracy"])).abs() < 0.01,
-            "{name} acc {}",
-            c.test.accuracy
+        assert_within(
+            c.test.accuracy,
+            num(&s["accuracy"]),
+            0.01,
+            &format!("{name} acc"),
         );
-        assert!(
-            (c.test.auc - num(&s["roc_auc"])).abs() < 0.01,
-            "{name} auc {}",
-            c.test.auc
-        );
+        assert_within(c.test.auc, num(&s["roc_auc"]), 0.01, &format!("{name} auc"));
     }
 }
 
@@ -385,4 +379,12 @@ fn mlp_regressor_trained_for_its_epochs_is_no_worse_than_scikit_learn() {
             "{name}"
         );
     }
+}
+
+/// Asserts |ours − reference| < tol, printing both values and the tolerance.
+fn assert_within(ours: f64, reference: f64, tol: f64, what: &str) {
+    assert!(
+        (ours - reference).abs() < tol,
+        "{what}: ours {ours} vs reference {reference} (tolerance {tol})"
+    );
 }
