@@ -237,6 +237,16 @@ pub struct Physics {
     /// Gravity vector (m/s²). Default: none (microgravity).
     #[serde(default)]
     pub gravity: [f64; 3],
+    /// Largest overlap, as a fraction of d, before a run stops as unstable.
+    /// Default: 0.10 (the engine's). See `data/README.md` for why the shipped
+    /// dataset raises it: with the soft Y = 5 MPa of SPEC §1, 0.1 d is reached by
+    /// a physical 1.4 m/s head-on impact.
+    #[serde(default = "default_max_overlap")]
+    pub max_overlap_fraction: f64,
+}
+
+fn default_max_overlap() -> f64 {
+    granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION
 }
 
 fn default_frequency() -> f64 {
@@ -248,6 +258,7 @@ impl Default for Physics {
         Self {
             frequency_hz: default_frequency(),
             gravity: [0.0; 3],
+            max_overlap_fraction: default_max_overlap(),
         }
     }
 }
@@ -402,7 +413,7 @@ impl Grid {
                     seed: point_seed(base, grid_index, replica),
                     caging_every: spec.protocol.caging_every,
                     gravity: spec.physics.gravity,
-                    max_overlap_fraction: granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION,
+                    max_overlap_fraction: spec.physics.max_overlap_fraction,
                 },
             }
         };
@@ -657,6 +668,13 @@ fn validate_values(
             spec.physics.gravity
         ));
     }
+    let m = spec.physics.max_overlap_fraction;
+    if !(m > 0.0 && m <= granclust_dem::config::MAX_OVERLAP_FRACTION_LIMIT) {
+        return Err(format!(
+            "physics.max_overlap_fraction = {m}: give a fraction of d in (0, {}] (default 0.1)",
+            granclust_dem::config::MAX_OVERLAP_FRACTION_LIMIT
+        ));
+    }
     if spec.seeds.per_point == 0 {
         return Err("seeds.per_point = 0: give at least 1".into());
     }
@@ -801,5 +819,24 @@ mod tests {
         let g = parse(&SMALL.replace("periods = 3", "dt_s = \"auto\"\nperiods = 3")).unwrap();
         assert_eq!(g.points[0].config.dt_s, None);
         assert!(parse(&SMALL.replace("periods = 3", "dt_s = \"fast\"\nperiods = 3")).is_err());
+    }
+
+    #[test]
+    fn max_overlap_fraction_defaults_to_the_engine_and_is_range_checked() {
+        let g = parse(SMALL).unwrap();
+        assert_eq!(g.points[0].config.max_overlap_fraction, 0.10);
+        let g = parse(&(SMALL.to_string() + "[physics]\nmax_overlap_fraction = 0.25\n")).unwrap();
+        assert!(
+            g.points
+                .iter()
+                .all(|p| p.config.max_overlap_fraction == 0.25)
+        );
+        let err = parse(&(SMALL.to_string() + "[physics]\nmax_overlap_fraction = 0.7\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("max_overlap_fraction = 0.7") && err.contains("(0, 0.5]"),
+            "{err}"
+        );
     }
 }

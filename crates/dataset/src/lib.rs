@@ -8,6 +8,7 @@
 pub mod collect;
 pub mod grid;
 pub mod plan;
+pub mod protocol;
 pub mod record;
 pub mod run;
 pub mod slurm;
