@@ -1,5 +1,6 @@
-//! `granclust sweep plan|run|status|collect|slurm`: parameter sweeps that a
-//! laptop, a shard of machines or a Slurm job array runs through the same code.
+//! `granclust sweep plan|run|status|collect|slurm|compare`: parameter sweeps that a
+//! laptop, a shard of machines or a Slurm job array runs through the same code,
+//! and the protocol study's comparison of two datasets.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -11,6 +12,7 @@ use clap::Subcommand;
 use granclust_dataset::collect;
 use granclust_dataset::grid::{Grid, GridPoint};
 use granclust_dataset::plan::{Plan, PlanWrite};
+use granclust_dataset::protocol;
 use granclust_dataset::slurm::{self, SlurmOptions};
 use granclust_dataset::store::{self, PointState, Status, SweepError};
 use granclust_dataset::sweep::{self, PointEvent, RunOptions, Selection};
@@ -78,6 +80,16 @@ enum Command {
         #[arg(long)]
         complete: bool,
     },
+    /// Compare datasets of other protocols with a reference dataset at the same points,
+    /// against the reference's seed-to-seed scatter (the protocol study; Markdown table).
+    Compare {
+        /// Reference dataset CSV (e.g. the full 60 + 60 protocol).
+        #[arg(long)]
+        reference: PathBuf,
+        /// Candidate dataset CSVs (repeat the flag for several).
+        #[arg(long, required = true)]
+        candidate: Vec<PathBuf>,
+    },
     /// Print an sbatch script: a job array whose task i runs `sweep run --index i`.
     Slurm {
         /// Sweep folder.
@@ -134,6 +146,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Command::Status { dir } => status(&dir),
         Command::Collect { dir, out, complete } => collect_csv(&dir, &out, complete),
+        Command::Compare {
+            reference,
+            candidate,
+        } => compare(&reference, &candidate),
         Command::Slurm {
             dir,
             partition,
@@ -426,6 +442,97 @@ fn collect_csv(dir: &Path, out: &Path, complete: bool) -> anyhow::Result<ExitCod
             )
         }
     );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn read_dataset(path: &Path) -> anyhow::Result<Vec<collect::DatasetRow>> {
+    let rows = protocol::read_dataset(path).map_err(|e| {
+        bad_input(format!(
+            "{e}; give a CSV written by `granclust sweep collect`"
+        ))
+    })?;
+    if rows.is_empty() {
+        return Err(bad_input(format!(
+            "{}: no rows; run and collect the sweep first",
+            path.display()
+        )));
+    }
+    Ok(rows)
+}
+
+fn protocol_name(rows: &[collect::DatasetRow]) -> String {
+    let r = &rows[0];
+    format!(
+        "{} + {} periods, δt = {:.4e} s",
+        r.transient,
+        r.periods - r.transient,
+        r.dt
+    )
+}
+
+fn compare(reference: &Path, candidates: &[PathBuf]) -> anyhow::Result<ExitCode> {
+    let reference_rows = read_dataset(reference)?;
+    println!(
+        "Reference: {} ({}, {} runs). Rule: a candidate agrees at a point when |Δ| ≤ the \
+         reference's seed-to-seed SD for δmin and φcaged, and every candidate label equals \
+         the reference majority. Δ = candidate mean − reference mean; \"paired\" = mean ± SD \
+         of the per-seed difference (same seed: the same trajectory when δt is the same).",
+        reference.display(),
+        protocol_name(&reference_rows),
+        reference_rows.len()
+    );
+    for path in candidates {
+        let rows = read_dataset(path)?;
+        let points = protocol::compare(&reference_rows, &rows);
+        println!(
+            "\n### {} ({}, {} runs)\n",
+            path.display(),
+            protocol_name(&rows),
+            rows.len()
+        );
+        println!(
+            "| N | A (mm) | θ/π | δmin ref | δmin cand | Δ | paired | ≤ SD | φcaged ref | \
+             φcaged cand | Δ | paired | ≤ SD | KS labels | caging labels |"
+        );
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        let ms = |s: &protocol::Scatter| format!("{:+.4} ± {:.4}", s.mean, s.sd);
+        let paired =
+            |c: &protocol::CriterionComparison| c.paired.as_ref().map_or("—".to_string(), ms);
+        let yes = |b: bool| if b { "yes" } else { "**no**" };
+        let state = |l: u8| if l == 1 { "cluster" } else { "gas" };
+        for p in &points {
+            println!(
+                "| {} | {} | {} | {} | {} | {:+.4} | {} | {} | {} | {} | {:+.4} | {} | {} | {}/{} {} | {}/{} {} |",
+                p.n_particles,
+                p.amplitude_mm,
+                p.phase_shift_pi,
+                ms(&p.delta_min.reference),
+                ms(&p.delta_min.candidate),
+                p.delta_min.difference(),
+                paired(&p.delta_min),
+                yes(p.delta_min.within_scatter()),
+                ms(&p.phi_caged.reference),
+                ms(&p.phi_caged.candidate),
+                p.phi_caged.difference(),
+                paired(&p.phi_caged),
+                yes(p.phi_caged.within_scatter()),
+                p.agree_ks.0,
+                p.agree_ks.1,
+                state(p.label_ks),
+                p.agree_caging.0,
+                p.agree_caging.1,
+                state(p.label_caging),
+            );
+        }
+        let agree = points.iter().filter(|p| p.agrees()).count();
+        let cost = |rows: &[collect::DatasetRow]| rows.iter().map(|r| r.wall_seconds).sum::<f64>();
+        println!(
+            "\n{agree} of {} points agree. Cost: {:.0} s of runs (reference: {:.0} s).",
+            points.len(),
+            cost(&rows),
+            cost(&reference_rows)
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 

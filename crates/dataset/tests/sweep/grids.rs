@@ -61,3 +61,45 @@ fn quick_grid_is_four_short_points() {
         assert!(c.periods <= 3 && c.transient == 1 && c.frames_per_period == 12);
     }
 }
+
+/// The protocol study compares protocols run by the same points and seeds, so that the
+/// shorter protocols at the same δt are exact prefixes of the full runs.
+#[test]
+fn protocol_study_grids_share_points_and_seeds_and_differ_only_in_protocol() {
+    for set in ["", "transition-"] {
+        let full = committed(&format!("protocol/{set}full.toml"));
+        assert_eq!(
+            (full.spec.protocol.periods, full.spec.protocol.transient),
+            (120, 60)
+        );
+        assert!(full.points.len() >= 3);
+        for other in ["short", "mid", "short-half-dt"] {
+            let g = committed(&format!("protocol/{set}{other}.toml"));
+            assert_eq!(g.points.len(), full.points.len(), "{set}{other}");
+            for (a, b) in full.points.iter().zip(&g.points) {
+                let (a, b) = (&a.config, &b.config);
+                assert_eq!(
+                    (a.n_particles, a.amplitude_mm, a.phase_shift_pi, a.seed),
+                    (b.n_particles, b.amplitude_mm, b.phase_shift_pi, b.seed),
+                    "{set}{other}"
+                );
+                assert_eq!(a.max_overlap_fraction, b.max_overlap_fraction);
+                assert_eq!(a.frames_per_period, b.frames_per_period);
+            }
+        }
+    }
+    // Four points (3 seeds each) plus the transition point: at least 4 points, 3 seeds.
+    let main = committed("protocol/full.toml");
+    assert_eq!(main.points.len(), 4 * 3);
+    // Half δt is half of the engine's auto δt at every point.
+    let half = committed("protocol/short-half-dt.toml");
+    let short = committed("protocol/short.toml");
+    for (h, s) in half.points.iter().zip(&short.points) {
+        let auto = granclust_dataset::run::sim_config(&s.config, 1)
+            .validate()
+            .unwrap()
+            .dt();
+        let rel = (h.config.dt_s.unwrap() - auto / 2.0).abs() / auto;
+        assert!(rel < 1e-12, "half δt off by {rel:e} of auto δt {auto:e}");
+    }
+}
