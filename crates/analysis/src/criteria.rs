@@ -148,6 +148,21 @@ impl std::fmt::Display for State {
     }
 }
 
+/// The criteria of one analysed period alone: its time series over a run shows whether the
+/// state is stationary over the analysed window (the protocol study of `data/README.md`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PeriodCriteria {
+    /// Analysed period (0-based, as passed to [`CriteriaAccumulator::add_frame`]).
+    pub period: usize,
+    /// min over the period's phases of δ(ψ), from that period's frames only (piston gap);
+    /// `None` when no phase of the period held bead material.
+    pub delta_min: Option<f64>,
+    /// Mean over the period's phases of the caged fraction (`None` off the caging periods).
+    pub caged_mean: Option<f64>,
+    /// Max over the period's phases of the caged fraction (`None` off the caging periods).
+    pub caged_max: Option<f64>,
+}
+
 /// The criteria of a run (SPEC §2). Phases ψ are in radians, `ψ_p = 2π p / phases`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Criteria {
@@ -179,6 +194,9 @@ pub struct Criteria {
     pub frames: usize,
     /// Frames whose Voronoi tessellation was computed.
     pub voronoi_frames: usize,
+    /// Each analysed period on its own, in order.
+    #[serde(default)]
+    pub series: Vec<PeriodCriteria>,
 }
 
 /// Accumulates the criteria frame by frame; [`finish`](Self::finish) gives the [`Criteria`].
@@ -199,6 +217,58 @@ pub struct CriteriaAccumulator {
     last_time: Option<f64>,
     frames: usize,
     voronoi_frames: usize,
+    /// The period being accumulated: its index, gap profile per phase (`phases × slices`,
+    /// with the phases seen) and caged fraction per phase seen.
+    current: Option<PeriodSums>,
+    /// The closed periods.
+    series: Vec<PeriodCriteria>,
+}
+
+/// One period's frames, for [`PeriodCriteria`].
+#[derive(Clone, Debug)]
+struct PeriodSums {
+    period: usize,
+    profile: Vec<f64>,
+    seen: Vec<bool>,
+    caged: Vec<f64>,
+}
+
+impl PeriodSums {
+    fn new(period: usize, phases: usize, slices: usize) -> Self {
+        Self {
+            period,
+            profile: vec![0.0; phases * slices],
+            seen: vec![false; phases],
+            caged: Vec::new(),
+        }
+    }
+
+    /// The period's criteria (δ over the phases it saw; NaN margins, from a phase without
+    /// material, are skipped).
+    fn close(&self, slices: usize, alpha: f64) -> PeriodCriteria {
+        let delta_min = self
+            .seen
+            .iter()
+            .enumerate()
+            .filter(|(_, seen)| **seen)
+            .map(|(p, _)| ks_delta(&self.profile[p * slices..(p + 1) * slices], alpha).delta)
+            .filter(|d| d.is_finite())
+            .reduce(f64::min);
+        let (caged_mean, caged_max) = if self.caged.is_empty() {
+            (None, None)
+        } else {
+            (
+                Some(self.caged.iter().sum::<f64>() / self.caged.len() as f64),
+                Some(self.caged.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+            )
+        };
+        PeriodCriteria {
+            period: self.period,
+            delta_min,
+            caged_mean,
+            caged_max,
+        }
+    }
 }
 
 impl CriteriaAccumulator {
@@ -217,6 +287,8 @@ impl CriteriaAccumulator {
             last_time: None,
             frames: 0,
             voronoi_frames: 0,
+            current: None,
+            series: Vec::new(),
         })
     }
 
@@ -273,6 +345,26 @@ impl CriteriaAccumulator {
         let k = self.cfg.slices;
         let row = phase * k..(phase + 1) * k;
         let w = frame.walls;
+        if self.current.as_ref().is_none_or(|c| c.period != period) {
+            if let Some(done) = self.current.take() {
+                self.series.push(done.close(k, self.cfg.alpha));
+            }
+            self.current = Some(PeriodSums::new(period, self.cfg.phases, k));
+        }
+        let current = self.current.as_mut().expect("set above");
+        add_packing_profile(
+            frame,
+            w.x_lo,
+            w.x_hi,
+            &mut current.profile[row.clone()],
+            1.0,
+        );
+        current.seen[phase] = true;
+        if let Some(c) = caged {
+            current.caged.push(c);
+        }
+        // Added into the run's sum directly too (not as the period's row), so that the
+        // run's criteria keep the rounding of versions without the series.
         add_packing_profile(
             frame,
             w.x_lo,
@@ -368,6 +460,12 @@ impl CriteriaAccumulator {
             profile,
             frames: self.frames,
             voronoi_frames: self.voronoi_frames,
+            series: self
+                .series
+                .iter()
+                .cloned()
+                .chain(self.current.iter().map(|c| c.close(k, self.cfg.alpha)))
+                .collect(),
         })
     }
 }

@@ -23,7 +23,7 @@ mod profile;
 mod voronoi;
 
 pub use caging::{caged_fraction, is_caged, local_packing_fractions, sphere_volume};
-pub use criteria::{Criteria, CriteriaAccumulator, CriteriaConfig, State};
+pub use criteria::{Criteria, CriteriaAccumulator, CriteriaConfig, PeriodCriteria, State};
 pub use error::AnalysisError;
 pub use frame::{Frame, Walls};
 pub use ks::{

@@ -205,3 +205,62 @@ fn config_round_trips_through_json_with_defaults() {
         "\"cluster\""
     );
 }
+
+#[test]
+fn period_series_tracks_a_gas_turning_into_a_cluster_and_matches_single_period_runs() {
+    let cfg = CriteriaConfig {
+        phases: 4,
+        caging_every: 2,
+        ..CriteriaConfig::default()
+    };
+    // Periods 0–1 gas, 2–3 slab; each period's series entry must equal the criteria of a
+    // run made of that period's frames alone.
+    let mut acc = CriteriaAccumulator::new(cfg.clone()).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+    let mut per_period = vec![];
+    for period in 0..4 {
+        let mut alone = CriteriaAccumulator::new(CriteriaConfig {
+            caging_every: 1,
+            ..cfg.clone()
+        })
+        .unwrap();
+        for phase in 0..cfg.phases {
+            let t = time(period, phase, cfg.phases);
+            let w = walls_at(t);
+            let mut beads = uniform_beads(1500, w, rng.random());
+            if period >= 2 {
+                for x in beads.x.iter_mut() {
+                    *x = rng.random_range(-0.002..0.002);
+                }
+            }
+            acc.add_frame(period, phase, &beads.frame(t, w)).unwrap();
+            alone.add_frame(0, phase, &beads.frame(t, w)).unwrap();
+        }
+        per_period.push(alone);
+    }
+    let c = acc.finish().unwrap();
+    assert_eq!(c.series.len(), 4);
+    for (p, s) in c.series.iter().enumerate() {
+        assert_eq!(s.period, p);
+        let lone = per_period[p].finish().unwrap();
+        // δ of the lone run = KS on the same single-frame profiles.
+        assert_eq!(s.delta_min, Some(lone.delta_min), "period {p}");
+        if p % 2 == 0 {
+            let mean = lone.caged_fraction.iter().sum::<f64>() / 4.0;
+            assert!((s.caged_mean.unwrap() - mean).abs() < 1e-15, "period {p}");
+            assert_eq!(s.caged_max.unwrap(), lone.phi_caged, "period {p}");
+        } else {
+            assert!(
+                s.caged_mean.is_none() && s.caged_max.is_none(),
+                "period {p}"
+            );
+        }
+    }
+    let d: Vec<f64> = c.series.iter().map(|s| s.delta_min.unwrap()).collect();
+    assert!(
+        d[0] > 0.0 && d[1] > 0.0 && d[2] < 0.0 && d[3] < 0.0,
+        "{d:?}"
+    );
+    // The run's δmin (all four periods averaged) lies above the cluster periods'.
+    assert!(c.delta_min > d[2], "{} vs {d:?}", c.delta_min);
+}

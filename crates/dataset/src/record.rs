@@ -130,4 +130,9 @@ pub struct RunRecord {
     pub profile: Vec<Vec<f64>>,
     /// Per analysed frame: kinetic energy and largest overlap.
     pub frames: Vec<FrameStats>,
+    /// Each analysed period on its own (δmin of its frames; mean and max caged fraction
+    /// on the caging periods): shows whether the state is stationary over the window.
+    /// Empty in records of versions before it existed.
+    #[serde(default)]
+    pub series: Vec<granclust_analysis::PeriodCriteria>,
 }

@@ -259,6 +259,7 @@ pub fn run_point_with(
         caged_fraction: result.caged_fraction,
         profile: result.profile,
         frames: stats,
+        series: result.series,
     })
 }
 

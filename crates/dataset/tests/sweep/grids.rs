@@ -33,6 +33,8 @@ fn reference_grid_is_the_693_points_of_spec_section_3() {
         assert_eq!((c.periods, c.transient, c.frames_per_period), (120, 60, 60));
         assert_eq!(c.dt_s, None);
         assert_eq!(c.frequency_hz, 15.0);
+        // The overlap limit that data/README.md defends.
+        assert_eq!(c.max_overlap_fraction, 0.25);
     }
     // The KS subset θ/π ∈ {0, 0.25, 0.5, 0.75, 1} is 385 of them.
     let ks = g.points[..693]
