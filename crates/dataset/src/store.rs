@@ -202,6 +202,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8], overwrite: bool) -> Result<(), Sw
     tmp.write_all(bytes)
         .and_then(|()| tmp.as_file().sync_all())
         .map_err(|e| SweepError::io(tmp.path(), e))?;
+    // tempfile creates 0600; a dataset or point file is as readable as any other output.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| SweepError::io(tmp.path(), e))?;
+    }
     if overwrite {
         tmp.persist(path)
             .map_err(|e| SweepError::io(path, e.error))?;
@@ -523,5 +531,16 @@ mod tests {
         assert!(dead, "pid {pid} still counted alive after it exited");
         child.wait().unwrap();
         assert!(!pid_alive(pid));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn atomic_writes_are_readable_by_others_like_any_output() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("dataset.csv");
+        write_atomic(&path, b"a,b\n", true).unwrap();
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644, "mode {mode:o}");
     }
 }
