@@ -223,18 +223,7 @@ fn boosted_trees_agree_with_xgboost() {
         );
         let c = ours_cls(sr, "gbdt");
         let s = &sk_cls(&sk, name, "xgboost")["test"];
-        assert_within(
-            c.test.accuracy,
-            num(&s["accuracy"]),
-            0.01,
-            &format!("{name} acc"),
-        );
-        assert_within(
-            c.test.auc,
-            num(&s["roc_auc"]),
-            0.005,
-            &format!("{name} auc"),
-        );
+        assert_classifier_within(name, c, s, 0.01, 0.005);
     }
 }
 
@@ -250,18 +239,7 @@ fn svc_agrees_with_scikit_learn() {
     {
         let c = ours_cls(sr, "svc");
         let s = &sk_cls(&sk, name, "svc_rbf_C2_g0.1")["test"];
-        assert_within(
-            c.test.accuracy,
-            num(&s["accuracy"]),
-            0.03,
-            &format!("{name} acc"),
-        );
-        assert_within(
-            c.test.auc,
-            num(&s["roc_auc"]),
-            0.005,
-            &format!("{name} auc"),
-        );
+        assert_classifier_within(name, c, s, 0.03, 0.005);
     }
 }
 
@@ -277,13 +255,7 @@ fn random_forest_classifier_agrees_with_scikit_learn_within_bootstrap_noise() {
     {
         let c = ours_cls(sr, "random_forest");
         let s = &sk_cls(&sk, name, "random_forest")["test"];
-        assert_within(
-            c.test.accuracy,
-            num(&s["accuracy"]),
-            0.03,
-            &format!("{name} acc"),
-        );
-        assert_within(c.test.auc, num(&s["roc_auc"]), 0.01, &format!("{name} auc"));
+        assert_classifier_within(name, c, s, 0.03, 0.01);
     }
 }
 
@@ -300,13 +272,7 @@ fn decision_tree_agrees_with_scikit_learn() {
     {
         let c = ours_cls(sr, "decision_tree");
         let s = &sk_cls(&sk, name, "decision_tree")["test"];
-        assert_within(
-            c.test.accuracy,
-            num(&s["accuracy"]),
-            0.01,
-            &format!("{name} acc"),
-        );
-        assert_within(c.test.auc, num(&s["roc_auc"]), 0.01, &format!("{name} auc"));
+        assert_classifier_within(name, c, s, 0.01, 0.01);
     }
 }
 
@@ -382,6 +348,24 @@ fn mlp_regressor_trained_for_its_epochs_is_no_worse_than_scikit_learn() {
 }
 
 /// Asserts |ours − reference| < tol, printing both values and the tolerance.
+/// Our classifier's test accuracy and AUC against scikit-learn's test metrics `s`.
+fn assert_classifier_within(
+    split: &str,
+    ours: &granclust_ml::study::ClassificationResult,
+    s: &serde_json::Value,
+    accuracy_tol: f64,
+    auc_tol: f64,
+) {
+    let what = |m: &str| format!("{split} {m}");
+    assert_within(
+        ours.test.accuracy,
+        num(&s["accuracy"]),
+        accuracy_tol,
+        &what("acc"),
+    );
+    assert_within(ours.test.auc, num(&s["roc_auc"]), auc_tol, &what("auc"));
+}
+
 fn assert_within(ours: f64, reference: f64, tol: f64, what: &str) {
     assert!(
         (ours - reference).abs() < tol,
