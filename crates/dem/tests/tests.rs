@@ -2,4 +2,5 @@
 //! Each module asserts the checks of `granclust_dem::validation` against theory.
 
 mod bad_input;
+mod state_views;
 mod validation_suite;

@@ -1,0 +1,60 @@
+//! The state a caller sees does not depend on how the steps were grouped, nor on the
+//! Verlet skin: the engine writes x(t) and v(t) into their public arrays only at the
+//! end of each `advance`, and a list rebuild changes which pairs are scanned, never
+//! which ones touch.
+
+use granclust_dem::{SimConfig, World};
+
+fn world(skin_diameters: f64) -> World {
+    // A dense enough cell that pairs touch within a few hundred steps.
+    let mut c = SimConfig::vipgran(2000, 0.005, std::f64::consts::PI);
+    c.threads = 2;
+    c.skin_diameters = skin_diameters;
+    World::new(c.validate().expect("valid config")).expect("inserted")
+}
+
+/// Every public per-bead array, as bits.
+fn snapshot(w: &World) -> Vec<Vec<u64>> {
+    let (wx, wy, wz) = w.spin();
+    [w.x(), w.y(), w.z(), w.vx(), w.vy(), w.vz(), wx, wy, wz]
+        .iter()
+        .map(|a| a.iter().map(|v| v.to_bits()).collect())
+        .collect()
+}
+
+#[test]
+fn one_advance_equals_single_steps_bit_for_bit() {
+    let mut grouped = world(0.4);
+    let mut single = world(0.4);
+    grouped.advance(700).expect("stable");
+    grouped.advance(500).expect("stable");
+    for _ in 0..1200 {
+        single.step().expect("stable");
+    }
+    assert_eq!(grouped.step_count(), single.step_count());
+    assert!(single.contact_count() > 0, "the test needs contacts");
+    assert_eq!(snapshot(&grouped), snapshot(&single));
+    assert_eq!(
+        grouped.kinetic_energy().to_bits(),
+        single.kinetic_energy().to_bits()
+    );
+    assert_eq!(
+        grouped.elastic_energy().to_bits(),
+        single.elastic_energy().to_bits()
+    );
+}
+
+#[test]
+fn results_do_not_depend_on_the_verlet_skin() {
+    let mut thin = world(0.15);
+    let mut thick = world(0.8);
+    thin.advance(1200).expect("stable");
+    thick.advance(1200).expect("stable");
+    assert!(
+        thin.rebuild_count() > thick.rebuild_count(),
+        "the skins must give different rebuild schedules ({} vs {})",
+        thin.rebuild_count(),
+        thick.rebuild_count()
+    );
+    assert_eq!(snapshot(&thin), snapshot(&thick));
+}
