@@ -311,6 +311,10 @@ pub fn try_lock(dir: &Path, index: usize) -> Result<Option<PointLock>, SweepErro
         unix_time: unix_now(),
     };
     let json = serde_json::to_vec(&info).map_err(|e| SweepError::io(&path, e.into()))?;
+    // A plan whose points/ folder was removed (or copied without it) still runs: without
+    // the folder every lock write would fail with NotFound and read as "taken".
+    let points = points_dir(dir);
+    std::fs::create_dir_all(&points).map_err(|e| SweepError::io(&points, e))?;
     for _ in 0..2 {
         match write_atomic(&path, &json, false) {
             Ok(()) => return Ok(Some(PointLock { path })),
@@ -531,6 +535,16 @@ mod tests {
         assert!(dead, "pid {pid} still counted alive after it exited");
         child.wait().unwrap();
         assert!(!pid_alive(pid));
+    }
+
+    #[test]
+    fn a_lock_is_taken_when_the_points_folder_is_missing() {
+        let dir = tempfile::tempdir().unwrap();
+        let lock = try_lock(dir.path(), 3).unwrap();
+        assert!(lock.is_some(), "a free point must be lockable");
+        assert!(matches!(lock_state(dir.path(), 3), LockState::Held(_)));
+        drop(lock);
+        assert_eq!(lock_state(dir.path(), 3), LockState::Free);
     }
 
     #[cfg(unix)]
