@@ -86,6 +86,20 @@ impl CellGrid {
         }
     }
 
+    /// The binned beads in cell order (cells x fastest, then y, then z; within a cell,
+    /// in index order).
+    pub fn cell_order(&self) -> &[u32] {
+        &self.items
+    }
+
+    /// After the caller has renumbered the beads in [`CellGrid::cell_order`], bead k
+    /// is the k-th of that order: the bins stay valid with the new numbers.
+    pub fn renumber_in_cell_order(&mut self) {
+        for (k, item) in self.items.iter_mut().enumerate() {
+            *item = k as u32;
+        }
+    }
+
     /// Calls `f(j)` for every binned bead in the 27 cells around point `p`.
     #[inline(always)]
     pub fn for_each_near(&self, p: [f64; 3], mut f: impl FnMut(u32)) {
@@ -106,23 +120,34 @@ impl CellGrid {
 }
 
 /// Full Verlet list in compressed rows, with one tangential history per entry.
+///
+/// Beads have a storage index (their place in the engine's arrays, which the engine
+/// renumbers in cell order for memory locality) and a fixed id (their place in the
+/// public arrays). Rows are in storage order and hold storage indices, sorted by the
+/// neighbours' ids, so the order in which a bead sums its pairs, and which bead of a
+/// pair is body a (the lower id), never depend on the storage order.
 #[derive(Debug, Clone, Default)]
 pub struct VerletList {
     /// Row starts: the neighbours of i are `j[start[i]..start[i+1]]`.
     pub start: Vec<u32>,
-    /// Neighbour indices, sorted within each row.
+    /// Neighbour storage indices, each row sorted by the neighbours' ids.
     pub j: Vec<u32>,
+    /// The id of each entry's neighbour (`id[j[q]]` at the build), ascending within a row.
+    pub jid: Vec<u32>,
+    /// The id of each row's bead at the build.
+    pub owner: Vec<u32>,
     /// Tangential spring displacement ξ of each entry (m); zero when not in contact.
     pub hist: Vec<[f64; 3]>,
     /// Cutoff 2R + skin used at the last build (m).
     pub cutoff: f64,
-    /// First entry of row i with j > i (the entries a pair is evaluated in).
+    /// First entry of row i whose neighbour has a higher id (the entries a pair is
+    /// evaluated in).
     pub upper: Vec<u32>,
-    /// For an entry (i, j) with j < i: the index of the entry (j, i) in row j.
+    /// For an entry (i, j) below `upper[i]`: the index of the entry (j, i) in row j.
     pub mirror: Vec<u32>,
-    /// Pair result of entry (i, j), j > i: force on i (N) and torque on each bead (N·m).
+    /// Pair result of an upper entry (i, j): force on i (N) and torque on each bead (N·m).
     pub pair_out: Vec<[f64; 6]>,
-    /// Whether entry (i, j), j > i, was touching at the last force evaluation.
+    /// Whether an upper entry (i, j) was touching at the last force evaluation.
     pub touching: Vec<bool>,
 }
 
@@ -132,12 +157,20 @@ impl VerletList {
         &self.j[self.start[i] as usize..self.start[i + 1] as usize]
     }
 
-    /// Rebuilds the list with cutoff `cutoff` (m), carrying the history of the pairs
-    /// that stay in the list.
-    pub fn rebuild(&mut self, grid: &mut CellGrid, x: &[f64], y: &[f64], z: &[f64], cutoff: f64) {
+    /// Rebuilds the list with cutoff `cutoff` (m) from positions in storage order and
+    /// a `grid` binned with them; `id` gives each stored bead's id. Carries the history
+    /// of the pairs that stay in the list (matched by ids, so the storage order may
+    /// have changed since the last build).
+    pub fn rebuild(
+        &mut self,
+        grid: &CellGrid,
+        x: &[f64],
+        y: &[f64],
+        z: &[f64],
+        id: &[u32],
+        cutoff: f64,
+    ) {
         let n = x.len();
-        grid.bin(x, y, z);
-        let grid = &*grid;
         let c2 = cutoff * cutoff;
         // Rows in parallel, in fixed chunks of beads (each row is sorted, so the list
         // does not depend on the chunking or the thread count), then concatenated.
@@ -160,7 +193,7 @@ impl VerletList {
                             }
                         }
                     });
-                    js[row0..].sort_unstable();
+                    js[row0..].sort_unstable_by_key(|&j| id[j as usize]);
                     ends.push(js.len() as u32);
                 }
                 (js, ends)
@@ -174,14 +207,21 @@ impl VerletList {
             js.extend_from_slice(cj);
             start.extend(ends.iter().map(|&e| base + e));
         }
+        let jid: Vec<u32> = js.iter().map(|&j| id[j as usize]).collect();
         let mut hist = vec![[0.0; 3]; js.len()];
-        if self.start.len() == n + 1 {
+        if self.start.len() == n + 1 && self.owner.len() == n {
+            // The previous row of each bead, by id.
+            let mut old_row = vec![0u32; n];
+            for (r, &g) in self.owner.iter().enumerate() {
+                old_row[g as usize] = r as u32;
+            }
             for i in 0..n {
-                let (os, oe) = (self.start[i] as usize, self.start[i + 1] as usize);
+                let r = old_row[id[i] as usize] as usize;
+                let (os, oe) = (self.start[r] as usize, self.start[r + 1] as usize);
                 let (ns, ne) = (start[i] as usize, start[i + 1] as usize);
                 let (mut a, mut b) = (os, ns);
                 while a < oe && b < ne {
-                    match self.j[a].cmp(&js[b]) {
+                    match self.jid[a].cmp(&jid[b]) {
                         std::cmp::Ordering::Less => a += 1,
                         std::cmp::Ordering::Greater => b += 1,
                         std::cmp::Ordering::Equal => {
@@ -197,13 +237,13 @@ impl VerletList {
         let mut mirror = vec![u32::MAX; js.len()];
         for i in 0..n {
             let (s, e) = (start[i] as usize, start[i + 1] as usize);
-            let row = &js[s..e];
-            let u = row.partition_point(|&j| (j as usize) < i);
+            let u = jid[s..e].partition_point(|&g| g < id[i]);
             upper.push((s + u) as u32);
-            for (q, &j) in row[..u].iter().enumerate() {
-                let (sj, ej) = (start[j as usize] as usize, start[j as usize + 1] as usize);
-                if let Ok(p) = js[sj..ej].binary_search(&(i as u32)) {
-                    mirror[s + q] = (sj + p) as u32;
+            for q in s..s + u {
+                let j = js[q] as usize;
+                let (sj, ej) = (start[j] as usize, start[j + 1] as usize);
+                if let Ok(p) = jid[sj..ej].binary_search(&id[i]) {
+                    mirror[q] = (sj + p) as u32;
                 }
             }
         }
@@ -212,6 +252,8 @@ impl VerletList {
         self.touching = hist.iter().map(|h| *h != [0.0; 3]).collect();
         self.start = start;
         self.j = js;
+        self.jid = jid;
+        self.owner = id.to_vec();
         self.hist = hist;
         self.upper = upper;
         self.mirror = mirror;

@@ -6,11 +6,12 @@
 //! 3. forces at t + δt from x(t+δt), v½, ω½ and the pistons' closed-form position and
 //!    velocity (parallel over beads, full neighbour list), then the second half kick.
 //!
-//! **Determinism**: each bead sums its own forces, over its own sorted neighbour row,
-//! then the six walls, in a fixed order; a pair force is always evaluated with the
-//! lower index as body a, so F_ij = −F_ji bit for bit and both copies of the
-//! tangential history stay identical. Results are therefore bit-identical for any
-//! thread count and any machine with IEEE-754 f64 (no fused multiply-add is requested).
+//! **Determinism**: each bead sums its own forces, over its own neighbour row sorted by
+//! id, then the six walls, in a fixed order; a pair force is always evaluated with the
+//! lower id as body a, so F_ij = −F_ji bit for bit. Results are therefore bit-identical
+//! for any thread count, any Verlet skin, any storage order (the engine renumbers its
+//! arrays in cell order at each list build, see `World::pos3`) and any machine with
+//! IEEE-754 f64 (no fused multiply-add is requested).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -46,22 +47,38 @@ pub struct World {
     setup: SimSetup,
     pool: std::sync::Arc<rayon::ThreadPool>,
     step: u64,
-    /// Positions x(t) (m) as three arrays, for readers ([`World::x`], the list build):
-    /// a mirror of `pos3`, copied at the end of every [`World::advance`] and before each
-    /// list build. The force pass neither reads nor writes it. (The step is bound by
+    /// Positions x(t) (m) as three arrays in id order, for readers ([`World::x`]):
+    /// copied from `pos3` at the end of every [`World::advance`]. The force pass neither
+    /// reads nor writes it. (The step is bound by
     /// memory traffic on the 2-core machine: writing x and v once per `advance` instead
     /// of every step measured 1.14–1.16× the throughput of `granclust bench` at
     /// N = 5643, bit-identical results.)
     pos: [Vec<f64>; 3],
-    /// x(t), one [x, y, z] per bead: what the force pass reads (a neighbour's position
-    /// comes from one cache line instead of three arrays).
+    /// x(t), one [x, y, z] per bead in storage order: what the force pass reads (a
+    /// neighbour's position comes from one cache line instead of three arrays).
+    ///
+    /// **Storage order.** Every per-bead array of the step (`pos3`, `half`, the wall
+    /// histories, `vel_store`, …) is in storage order, which each list build renumbers
+    /// in cell order, so that a bead's neighbours sit near it in memory and a worker
+    /// thread's block is a compact region of the cell. Bead k of the storage order is
+    /// bead `id[k]` of the public arrays. Nothing of the physics depends on the storage
+    /// order: a bead sums its pairs in the order of their ids and a pair is evaluated
+    /// with the lower id as body a, as before the renumbering.
     pos3: Vec<[f64; 3]>,
     /// x(t + δt), one [x, y, z] per bead, written by the force pass.
     pos3_next: Vec<[f64; 3]>,
-    /// Velocities and spins at time() (m/s, rad/s): vx, vy, vz, ωx, ωy, ωz. Written by
-    /// the last step of each [`World::advance`] only (the integration itself reads
-    /// `half`), so they are current whenever a caller can see them.
+    /// Velocities and spins at time() (m/s, rad/s), id order: vx, vy, vz, ωx, ωy, ωz.
+    /// Copied from `vel_store` at the end of each [`World::advance`].
     vel: [Vec<f64>; 6],
+    /// The same in storage order, written by the last step of each advance only (the
+    /// integration itself reads `half`).
+    vel_store: [Vec<f64>; 6],
+    /// The id of each stored bead (its index in the public arrays).
+    id: Vec<u32>,
+    /// The storage index of each id.
+    slot: Vec<u32>,
+    /// Positions in storage order as three arrays, for the list build (scratch).
+    list_pos: [Vec<f64>; 3],
     /// v(t − δt/2), ω(t − δt/2): the velocities the contacts at t see.
     half: Vec<[f64; 6]>,
     /// v(t + δt/2), ω(t + δt/2), written by the force pass.
@@ -316,8 +333,12 @@ impl World {
             step: 0,
             pos3: (0..n).map(|i| [pos[0][i], pos[1][i], pos[2][i]]).collect(),
             pos3_next: (0..n).map(|i| [pos[0][i], pos[1][i], pos[2][i]]).collect(),
+            list_pos: pos.clone(),
             pos,
+            vel_store: vel.clone(),
             vel,
+            id: (0..n as u32).collect(),
+            slot: (0..n as u32).collect(),
             half_next: half.clone(),
             half,
             wall_hist: vec![[[0.0; 3]; 6]; n],
@@ -337,6 +358,7 @@ impl World {
         // Forces at t = 0: the given velocities stay, the look-ahead x(δt) is computed.
         pool.install(|| w.force_pass(true, true))
             .map_err(|e| ConfigError::BadState(e.to_string()))?;
+        w.publish();
         Ok(w)
     }
 
@@ -358,23 +380,56 @@ impl World {
         }
     }
 
-    /// Copies x(t) from `pos3` into the three arrays of `pos`.
-    fn sync_positions(&mut self) {
-        let [x, y, z] = &mut self.pos;
-        for (i, p) in self.pos3.iter().enumerate() {
-            x[i] = p[0];
-            y[i] = p[1];
-            z[i] = p[2];
+    /// Copies x(t) from `pos3` and v(t) from `vel_store` into the public arrays, in
+    /// id order.
+    fn publish(&mut self) {
+        for (i, &g) in self.id.iter().enumerate() {
+            let g = g as usize;
+            for c in 0..3 {
+                self.pos[c][g] = self.pos3[i][c];
+            }
+            for c in 0..6 {
+                self.vel[c][g] = self.vel_store[c][i];
+            }
         }
     }
 
+    /// Bins the beads, renumbers the storage in cell order, and builds the list.
     fn rebuild(&mut self) {
         let cutoff = 2.0 * self.k.r + self.k.skin;
-        self.sync_positions();
-        let [x, y, z] = &self.pos;
-        self.list.rebuild(&mut self.grid, x, y, z, cutoff);
-        for i in 0..self.len() {
-            self.x_ref[i] = [x[i], y[i], z[i]];
+        let n = self.len();
+        for (i, p) in self.pos3.iter().enumerate() {
+            for c in 0..3 {
+                self.list_pos[c][i] = p[c];
+            }
+        }
+        let [x, y, z] = &self.list_pos;
+        self.grid.bin(x, y, z);
+        // Stored bead k becomes the k-th of the cell order. Inside a step the look-ahead
+        // buffers are stale, but between steps (`rebuild_neighbours`) they hold x(t + δt)
+        // and v(t + δt/2): they move too. The `in_contact` flags are all clear here.
+        let order = self.grid.cell_order().to_vec();
+        fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&o| v[o as usize]).collect();
+        }
+        permute(&mut self.pos3, &order);
+        permute(&mut self.pos3_next, &order);
+        permute(&mut self.half, &order);
+        permute(&mut self.half_next, &order);
+        permute(&mut self.wall_hist, &order);
+        permute(&mut self.wall_touch, &order);
+        permute(&mut self.id, &order);
+        for a in self.vel_store.iter_mut().chain(self.list_pos.iter_mut()) {
+            permute(a, &order);
+        }
+        for (k, &g) in self.id.iter().enumerate() {
+            self.slot[g as usize] = k as u32;
+        }
+        self.grid.renumber_in_cell_order();
+        let [x, y, z] = &self.list_pos;
+        self.list.rebuild(&self.grid, x, y, z, &self.id, cutoff);
+        for i in 0..n {
+            self.x_ref[i] = self.pos3[i];
         }
         // Blocks balanced on beads + list entries.
         let n = self.len();
@@ -411,7 +466,7 @@ impl World {
             }
             Ok(())
         });
-        self.sync_positions();
+        self.publish();
         out
     }
 
@@ -445,6 +500,7 @@ impl World {
             walls,
             initial,
             store_vel: false,
+            id: &self.id,
             pos3: &self.pos3,
             half: &self.half,
             x_ref: &self.x_ref,
@@ -479,7 +535,7 @@ impl World {
         let whs = split_by(&mut self.wall_hist, bounds);
         let wts = split_by(&mut self.wall_touch, bounds);
         let hns = split_by(&mut self.half_next, bounds);
-        let vels = split_each(&mut self.vel, bounds);
+        let vels = split_each(&mut self.vel_store, bounds);
         let p3s = split_by(&mut self.pos3_next, bounds);
         let blocks: Vec<ForceBlock> = whs
             .into_iter()
@@ -570,9 +626,14 @@ impl World {
     pub fn setup(&self) -> &SimSetup {
         &self.setup
     }
-    /// The Verlet list (rows, neighbours, tangential history).
-    pub fn neighbour_list(&self) -> &VerletList {
-        &self.list
+    /// The ids of the beads in the Verlet-list row of bead `i` (ascending).
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        let k = self.slot[i] as usize;
+        &self.list.jid[self.list.start[k] as usize..self.list.start[k + 1] as usize]
+    }
+    /// Cutoff 2R + skin of the last list build (m).
+    pub fn neighbour_cutoff(&self) -> f64 {
+        self.list.cutoff
     }
     /// Number of Verlet-list builds so far (including the initial one).
     pub fn rebuild_count(&self) -> u64 {
@@ -638,24 +699,25 @@ impl World {
     pub fn for_each_overlap(&self, mut f: impl FnMut(Overlap)) {
         let walls = self.walls();
         let d = 2.0 * self.k.r;
+        let [x, y, z] = &self.pos;
         for i in 0..self.len() {
-            for &j in self.list.row(i) {
+            // Bead i (an id) and its neighbours of higher id, in id order.
+            let k = self.slot[i] as usize;
+            let (u, e) = (self.list.upper[k] as usize, self.list.start[k + 1] as usize);
+            for &j in &self.list.jid[u..e] {
                 let j = j as usize;
-                if j > i {
-                    let [x, y, z] = &self.pos;
-                    let (dx, dy, dz) = (x[j] - x[i], y[j] - y[i], z[j] - z[i]);
-                    let r2 = dx * dx + dy * dy + dz * dz;
-                    if r2 < d * d {
-                        f(Overlap {
-                            i,
-                            j: Some(j),
-                            wall: None,
-                            delta: d - r2.sqrt(),
-                        });
-                    }
+                let (dx, dy, dz) = (x[j] - x[i], y[j] - y[i], z[j] - z[i]);
+                let r2 = dx * dx + dy * dy + dz * dz;
+                if r2 < d * d {
+                    f(Overlap {
+                        i,
+                        j: Some(j),
+                        wall: None,
+                        delta: d - r2.sqrt(),
+                    });
                 }
             }
-            let p = [self.pos[0][i], self.pos[1][i], self.pos[2][i]];
+            let p = [x[i], y[i], z[i]];
             for (w, &wp) in walls.iter().enumerate() {
                 let dist = if w.is_multiple_of(2) {
                     p[w / 2] - wp
@@ -684,6 +746,7 @@ impl World {
             walls: self.wall_state(self.time()),
             initial: false,
             store_vel: false,
+            id: &self.id,
             pos3: &self.pos3,
             half: &self.half,
             x_ref: &self.x_ref,
@@ -696,18 +759,19 @@ impl World {
             in_contact: &self.in_contact,
         };
         let mut out = Vec::new();
-        for i in 0..self.len() {
-            let s = self.list.start[i] as usize;
-            for (e, &j) in self.list.row(i).iter().enumerate() {
-                // The history lives in the entry (lower, higher).
-                let q = if (j as usize) > i {
-                    s + e
+        for g in 0..self.len() {
+            let k = self.slot[g] as usize;
+            for q in self.list.start[k] as usize..self.list.start[k + 1] as usize {
+                let h = self.list.jid[q] as usize;
+                // The history lives in the entry (lower id, higher id).
+                let e = if h > g {
+                    q
                 } else {
-                    self.list.mirror[s + e] as usize
+                    self.list.mirror[q] as usize
                 };
-                let mut xi = self.list.hist[q];
-                if let Some((f, _t, _d)) = ctx.pair(i, j as usize, &mut xi) {
-                    out.push((i, j as usize, f));
+                let mut xi = self.list.hist[e];
+                if let Some((f, _t, _d)) = ctx.pair(k, self.list.j[q] as usize, &mut xi) {
+                    out.push((g, h, f));
                 }
             }
         }
@@ -748,8 +812,10 @@ struct ForceCtx<'a> {
     step: u64,
     walls: WallState,
     initial: bool,
-    /// Write v(t) into `vel` (the last step of an advance).
+    /// Write v(t) into `vel_store` (the last step of an advance).
     store_vel: bool,
+    /// The id of each stored bead.
+    id: &'a [u32],
     pos3: &'a [[f64; 3]],
     half: &'a [[f64; 6]],
     x_ref: &'a [[f64; 3]],
@@ -768,7 +834,11 @@ impl ForceCtx<'_> {
     #[inline(always)]
     fn pair(&self, i: usize, j: usize, xi: &mut [f64; 3]) -> Option<([f64; 3], [f64; 3], f64)> {
         let k = &self.k;
-        let (a, b) = if i < j { (i, j) } else { (j, i) };
+        let (a, b) = if self.id[i] < self.id[j] {
+            (i, j)
+        } else {
+            (j, i)
+        };
         let (pa, pb) = (&self.pos3[a], &self.pos3[b]);
         let dx = pb[0] - pa[0];
         let dy = pb[1] - pa[1];
@@ -860,11 +930,12 @@ impl ForceCtx<'_> {
     fn diagnose(&self, i: usize, f: &[f64; 6], v: &[f64; 6]) -> Option<StepError> {
         let k = &self.k;
         let p = self.pos3[i];
+        let particle = self.id[i] as usize;
         let step = self.step;
         if !p.iter().all(|c| c.is_finite()) {
             return Some(StepError::NotFinite {
                 step,
-                particle: i,
+                particle,
                 quantity: "position",
             });
         }
@@ -878,7 +949,7 @@ impl ForceCtx<'_> {
             if dist < 0.0 {
                 return Some(StepError::OutsideCell {
                     step,
-                    particle: i,
+                    particle,
                     x: p[0],
                     y: p[1],
                     z: p[2],
@@ -887,7 +958,7 @@ impl ForceCtx<'_> {
             if k.r - dist > k.max_overlap {
                 return Some(StepError::Overlap {
                     step,
-                    particle: i,
+                    particle,
                     other: WALL_NAMES[wi].to_string(),
                     overlap: k.r - dist,
                     limit: k.max_overlap,
@@ -899,14 +970,14 @@ impl ForceCtx<'_> {
         if !f.iter().all(|c| c.is_finite()) {
             return Some(StepError::NotFinite {
                 step,
-                particle: i,
+                particle,
                 quantity: "force",
             });
         }
         if !v.iter().all(|c| c.is_finite()) {
             return Some(StepError::NotFinite {
                 step,
-                particle: i,
+                particle,
                 quantity: "velocity",
             });
         }
@@ -943,8 +1014,8 @@ impl ForceCtx<'_> {
                 if delta > self.k.max_overlap && error.is_none() {
                     error = Some(StepError::Overlap {
                         step: self.step,
-                        particle: i,
-                        other: format!("particle {j}"),
+                        particle: self.id[i] as usize,
+                        other: format!("particle {}", self.id[j]),
                         overlap: delta,
                         limit: self.k.max_overlap,
                         fraction: self.k.max_overlap_fraction,

@@ -58,3 +58,25 @@ fn results_do_not_depend_on_the_verlet_skin() {
     );
     assert_eq!(snapshot(&thin), snapshot(&thick));
 }
+
+#[test]
+fn results_do_not_depend_on_the_storage_order() {
+    // Every list build renumbers the engine's arrays in cell order; extra builds at
+    // other moments give other storage orders along the way.
+    let mut renumbered = world(0.4);
+    let mut plain = world(0.4);
+    for _ in 0..6 {
+        renumbered.advance(200).expect("stable");
+        renumbered.rebuild_neighbours();
+    }
+    plain.advance(1200).expect("stable");
+    assert!(renumbered.rebuild_count() > plain.rebuild_count());
+    assert_eq!(snapshot(&renumbered), snapshot(&plain));
+    // The per-bead views map back to ids: the neighbours of a bead are listed by id,
+    // symmetrically.
+    for i in 0..renumbered.len() {
+        for &j in renumbered.neighbours(i) {
+            assert!(renumbered.neighbours(j as usize).contains(&(i as u32)));
+        }
+    }
+}

@@ -124,17 +124,16 @@ pub fn neighbour_checks() -> Vec<Check> {
                 continue;
             }
         };
-        let cutoff = w.neighbour_list().cutoff;
+        let cutoff = w.neighbour_cutoff();
         let mismatches = |w: &World| -> (usize, usize) {
-            let list = w.neighbour_list();
             let mut listed = Vec::new();
             let mut asym = 0;
             for i in 0..w.len() {
-                for &j in list.row(i) {
+                for &j in w.neighbours(i) {
                     if (j as usize) > i {
                         listed.push((i as u32, j));
                     }
-                    if !list.row(j as usize).contains(&(i as u32)) {
+                    if !w.neighbours(j as usize).contains(&(i as u32)) {
                         asym += 1;
                     }
                 }
@@ -169,10 +168,10 @@ pub fn neighbour_checks() -> Vec<Check> {
             }
             let d = 2.0 * w.radius()[0];
             let close = brute_force_pairs(w.x(), w.y(), w.z(), d);
-            let list = w.neighbour_list();
+
             let missing = close
                 .iter()
-                .filter(|&&(i, j)| !list.row(i as usize).contains(&j))
+                .filter(|&&(i, j)| !w.neighbours(i as usize).contains(&j))
                 .count();
             out.push(Check::new(
                 name,
