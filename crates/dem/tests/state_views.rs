@@ -80,3 +80,31 @@ fn results_do_not_depend_on_the_storage_order() {
         }
     }
 }
+
+#[test]
+fn an_instability_names_the_beads_by_their_public_index() {
+    use granclust_dem::{PistonMotion, StepError};
+    // Beads 1 and 2 collide head-on at 40 m/s, far above any physical speed of the
+    // cell; the cell-ordered storage holds them as [0, 2, 1] (y, then x).
+    let c = SimConfig {
+        n_particles: 3,
+        piston_motion: PistonMotion::Fixed,
+        ..SimConfig::default()
+    };
+    let setup = c.validate().expect("valid");
+    let pos = [
+        [0.0, -0.005, 0.0],
+        [0.0011, 0.005, 0.0],
+        [-0.0011, 0.005, 0.0],
+    ];
+    let vel = [[0.0; 3], [-20.0, 0.0, 0.0], [20.0, 0.0, 0.0]];
+    let mut w = World::from_state(setup, &pos, &vel, &[[0.0; 3]; 3]).expect("state");
+    match w.advance(2000) {
+        Err(StepError::Overlap {
+            particle, other, ..
+        }) => {
+            assert_eq!((particle, other.as_str()), (1, "particle 2"));
+        }
+        other => panic!("expected a bead–bead overlap error, got {other:?}"),
+    }
+}
