@@ -152,11 +152,6 @@ pub struct VerletList {
 }
 
 impl VerletList {
-    /// Neighbours of bead `i`.
-    pub fn row(&self, i: usize) -> &[u32] {
-        &self.j[self.start[i] as usize..self.start[i + 1] as usize]
-    }
-
     /// Rebuilds the list with cutoff `cutoff` (m) from positions in storage order and
     /// a `grid` binned with them; `id` gives each stored bead's id. Carries the history
     /// of the pairs that stay in the list (matched by ids, so the storage order may
