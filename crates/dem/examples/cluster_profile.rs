@@ -39,11 +39,12 @@ fn setup() -> granclust_dem::SimSetup {
 
 fn report(label: &str, w: &World, steps: u64, wall: f64) {
     println!(
-        "{label}: N = {}, {steps} steps in {wall:.3} s = {:.4e} particle-steps/s, {} list builds, {} contacts",
+        "{label}: N = {}, {steps} steps in {wall:.3} s = {:.4e} particle-steps/s, {} list builds, {} contacts, {:.2} list neighbours per bead",
         w.len(),
         w.len() as f64 * steps as f64 / wall,
         w.rebuild_count(),
-        w.contact_count()
+        w.contact_count(),
+        (0..w.len()).map(|i| w.neighbours(i).len()).sum::<usize>() as f64 / w.len() as f64
     );
 }
 

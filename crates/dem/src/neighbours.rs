@@ -145,6 +145,13 @@ pub struct VerletList {
     pub upper: Vec<u32>,
     /// For an entry (i, j) below `upper[i]`: the index of the entry (j, i) in row j.
     pub mirror: Vec<u32>,
+    /// The upper entries of all rows in row order (each pair once, i < j by id): the
+    /// entry index q …
+    pub up_q: Vec<u32>,
+    /// … and its row's bead i. The pair pass runs over these as one flat loop, which
+    /// avoids a short loop per row whose exit a branch predictor cannot guess (rows
+    /// hold 1–5 entries).
+    pub up_i: Vec<u32>,
     /// Pair result of an upper entry (i, j): force on i (N) and torque on each bead (N·m).
     pub pair_out: Vec<[f64; 6]>,
     /// Whether an upper entry (i, j) was touching at the last force evaluation.
@@ -230,10 +237,16 @@ impl VerletList {
         }
         let mut upper = Vec::with_capacity(n);
         let mut mirror = vec![u32::MAX; js.len()];
+        let mut up_q = Vec::with_capacity(js.len() / 2);
+        let mut up_i = Vec::with_capacity(js.len() / 2);
         for i in 0..n {
             let (s, e) = (start[i] as usize, start[i + 1] as usize);
             let u = jid[s..e].partition_point(|&g| g < id[i]);
             upper.push((s + u) as u32);
+            for q in s + u..e {
+                up_q.push(q as u32);
+                up_i.push(i as u32);
+            }
             for q in s..s + u {
                 let j = js[q] as usize;
                 let (sj, ej) = (start[j] as usize, start[j + 1] as usize);
@@ -252,6 +265,8 @@ impl VerletList {
         self.hist = hist;
         self.upper = upper;
         self.mirror = mirror;
+        self.up_q = up_q;
+        self.up_i = up_i;
         self.cutoff = cutoff;
     }
 }

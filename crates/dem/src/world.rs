@@ -97,6 +97,9 @@ pub struct World {
     grid: CellGrid,
     x_ref: Vec<[f64; 3]>,
     blocks: Vec<usize>,
+    /// The block bounds in [`VerletList::up_q`]: block b's pairs are
+    /// `up_blocks[b]..up_blocks[b + 1]`.
+    up_blocks: Vec<usize>,
     rebuilds: u64,
     /// The two largest squared displacements of x(t + δt) since the last list build,
     /// largest first (m²).
@@ -191,8 +194,8 @@ fn split_each<'a, const K: usize>(
 
 /// Mutable view of one block of list rows for the pair pass.
 struct PairBlock<'a> {
-    first: usize,
-    last: usize,
+    /// The block's range of [`VerletList::up_q`].
+    ups: std::ops::Range<usize>,
     base: usize,
     hist: &'a mut [[f64; 3]],
     pair_out: &'a mut [[f64; 6]],
@@ -349,6 +352,7 @@ impl World {
             grid,
             x_ref: vec![[0.0; 3]; n],
             blocks: Vec::new(),
+            up_blocks: Vec::new(),
             rebuilds: 0,
             next_disp2: [0.0; 2],
             k,
@@ -445,6 +449,10 @@ impl World {
             blocks.push(i.max(*blocks.last().unwrap_or(&0)));
         }
         blocks.push(n);
+        self.up_blocks = blocks
+            .iter()
+            .map(|&b| self.list.up_i.partition_point(|&i| (i as usize) < b))
+            .collect();
         self.blocks = blocks;
         self.rebuilds += 1;
     }
@@ -508,6 +516,8 @@ impl World {
             nbr: &self.list.j,
             upper: &self.list.upper,
             mirror: &self.list.mirror,
+            up_q: &self.list.up_q,
+            up_i: &self.list.up_i,
             pair_out: &[],
             touching: &[],
             in_contact: &self.in_contact,
@@ -519,8 +529,7 @@ impl World {
             .zip(split_by(&mut self.list.touching, &hist_bounds))
             .enumerate()
             .map(|(bi, ((hist, pair_out), touching))| PairBlock {
-                first: bounds[bi],
-                last: bounds[bi + 1],
+                ups: self.up_blocks[bi]..self.up_blocks[bi + 1],
                 base: hist_bounds[bi],
                 hist,
                 pair_out,
@@ -754,6 +763,8 @@ impl World {
             nbr: &self.list.j,
             upper: &self.list.upper,
             mirror: &self.list.mirror,
+            up_q: &self.list.up_q,
+            up_i: &self.list.up_i,
             pair_out: &self.list.pair_out,
             touching: &self.list.touching,
             in_contact: &self.in_contact,
@@ -823,6 +834,8 @@ struct ForceCtx<'a> {
     nbr: &'a [u32],
     upper: &'a [u32],
     mirror: &'a [u32],
+    up_q: &'a [u32],
+    up_i: &'a [u32],
     pair_out: &'a [[f64; 6]],
     touching: &'a [bool],
     in_contact: &'a [AtomicBool],
@@ -987,41 +1000,39 @@ impl ForceCtx<'_> {
     fn run_pairs(&self, b: PairBlock) -> Option<StepError> {
         let mut error = None;
         let d2 = 4.0 * self.k.r * self.k.r;
-        for i in b.first..b.last {
-            let (u, e) = (self.upper[i] as usize, self.start[i + 1] as usize);
+        for c in b.ups {
+            // Here j > i always (by id), so i is body a (as in `pair`).
+            let (q, i) = (self.up_q[c] as usize, self.up_i[c] as usize);
+            let j = self.nbr[q] as usize;
+            let l = q - b.base;
             let [xi, yi, zi] = self.pos3[i];
-            for q in u..e {
-                // Here j > i always, so i is body a (as in `pair`).
-                let j = self.nbr[q] as usize;
-                let l = q - b.base;
-                let pj = &self.pos3[j];
-                let dv = [pj[0] - xi, pj[1] - yi, pj[2] - zi];
-                let r2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
-                if r2 >= d2 {
-                    // Contact closed (or never opened): delete its history.
-                    if b.touching[l] {
-                        b.hist[l] = [0.0; 3];
-                        b.touching[l] = false;
-                    }
-                    continue;
+            let pj = &self.pos3[j];
+            let dv = [pj[0] - xi, pj[1] - yi, pj[2] - zi];
+            let r2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
+            if r2 >= d2 {
+                // Contact closed (or never opened): delete its history.
+                if b.touching[l] {
+                    b.hist[l] = [0.0; 3];
+                    b.touching[l] = false;
                 }
-                let (f, t, delta) = self.pair_contact(i, i, j, dv, r2, &mut b.hist[l]);
-                b.pair_out[l] = [f[0], f[1], f[2], t[0], t[1], t[2]];
-                b.touching[l] = true;
-                // Relaxed: the join between the two passes orders these stores.
-                self.in_contact[i].store(true, Ordering::Relaxed);
-                self.in_contact[j].store(true, Ordering::Relaxed);
-                if delta > self.k.max_overlap && error.is_none() {
-                    error = Some(StepError::Overlap {
-                        step: self.step,
-                        particle: self.id[i] as usize,
-                        other: format!("particle {}", self.id[j]),
-                        overlap: delta,
-                        limit: self.k.max_overlap,
-                        fraction: self.k.max_overlap_fraction,
-                        impact_speed: self.k.limit_speed_pp,
-                    });
-                }
+                continue;
+            }
+            let (f, t, delta) = self.pair_contact(i, i, j, dv, r2, &mut b.hist[l]);
+            b.pair_out[l] = [f[0], f[1], f[2], t[0], t[1], t[2]];
+            b.touching[l] = true;
+            // Relaxed: the join between the two passes orders these stores.
+            self.in_contact[i].store(true, Ordering::Relaxed);
+            self.in_contact[j].store(true, Ordering::Relaxed);
+            if delta > self.k.max_overlap && error.is_none() {
+                error = Some(StepError::Overlap {
+                    step: self.step,
+                    particle: self.id[i] as usize,
+                    other: format!("particle {}", self.id[j]),
+                    overlap: delta,
+                    limit: self.k.max_overlap,
+                    fraction: self.k.max_overlap_fraction,
+                    impact_speed: self.k.limit_speed_pp,
+                });
             }
         }
         error
