@@ -5,8 +5,9 @@
 //! cargo run --release -p granclust-dem --example cluster_profile -- save STATE PERIODS
 //!     run PERIODS periods from the seeded insertion (a cluster forms) and write the
 //!     state (x y z vx vy vz ωx ωy ωz per line, SI) to STATE
-//! cargo run --release -p granclust-dem --example cluster_profile -- time STATE STEPS
-//!     load STATE (fresh contact history, t = 0) and time STEPS steps
+//! cargo run --release -p granclust-dem --example cluster_profile -- time STATE STEPS [OUT]
+//!     load STATE (fresh contact history, t = 0) and time STEPS steps (after 200 untimed
+//!     ones); OUT: write the final state there (to compare two engines bit for bit)
 //! cargo run --release -p granclust-dem --example cluster_profile -- gas STEPS
 //!     time STEPS steps from the seeded random insertion (dilute gas)
 //! ```
@@ -48,6 +49,28 @@ fn report(label: &str, w: &World, steps: u64, wall: f64) {
     );
 }
 
+/// Writes the state (x y z vx vy vz ωx ωy ωz per line, SI, shortest round-trip digits).
+fn save(w: &World, path: &str) -> std::io::Result<()> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let (wx, wy, wz) = w.spin();
+    for i in 0..w.len() {
+        writeln!(
+            f,
+            "{} {} {} {} {} {} {} {} {}",
+            w.x()[i],
+            w.y()[i],
+            w.z()[i],
+            w.vx()[i],
+            w.vy()[i],
+            w.vz()[i],
+            wx[i],
+            wy[i],
+            wz[i]
+        )?;
+    }
+    f.flush()
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
@@ -59,25 +82,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let t0 = Instant::now();
             w.advance(steps)?;
             report("formation", &w, steps, t0.elapsed().as_secs_f64());
-            let mut f = std::io::BufWriter::new(std::fs::File::create(&args[1])?);
-            let (wx, wy, wz) = w.spin();
-            for i in 0..w.len() {
-                writeln!(
-                    f,
-                    "{} {} {} {} {} {} {} {} {}",
-                    w.x()[i],
-                    w.y()[i],
-                    w.z()[i],
-                    w.vx()[i],
-                    w.vy()[i],
-                    w.vz()[i],
-                    wx[i],
-                    wy[i],
-                    wz[i]
-                )?;
-            }
+            save(&w, &args[1])?;
         }
-        Some("time") if args.len() == 3 => {
+        Some("time") if args.len() == 3 || args.len() == 4 => {
             let steps: u64 = args[2].parse()?;
             let text = std::fs::read_to_string(&args[1])?;
             let (mut pos, mut vel, mut spin) = (Vec::new(), Vec::new(), Vec::new());
@@ -95,6 +102,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let t0 = Instant::now();
             w.advance(steps)?;
             report("cluster", &w, steps, t0.elapsed().as_secs_f64());
+            if let Some(out) = args.get(3) {
+                save(&w, out)?;
+            }
         }
         Some("gas") if args.len() == 2 => {
             let steps: u64 = args[1].parse()?;
@@ -106,7 +116,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         _ => {
             return Err(
-                "usage: cluster_profile save STATE PERIODS | time STATE STEPS | gas STEPS".into(),
+                "usage: cluster_profile save STATE PERIODS | time STATE STEPS [OUT] | gas STEPS"
+                    .into(),
             );
         }
     }

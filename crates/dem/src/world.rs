@@ -940,7 +940,7 @@ impl ForceCtx<'_> {
 
     /// The first problem of bead i, if any (cold path: re-derives what the hot loop flagged).
     #[cold]
-    fn diagnose(&self, i: usize, f: &[f64; 6], v: &[f64; 6]) -> Option<StepError> {
+    fn diagnose(&self, i: usize, f: [f64; 6], v: [f64; 6]) -> Option<StepError> {
         let k = &self.k;
         let p = self.pos3[i];
         let particle = self.id[i] as usize;
@@ -1051,19 +1051,115 @@ impl ForceCtx<'_> {
             k.mass * k.gravity[1],
             k.mass * k.gravity[2],
         ];
-        for l in 0..b.wall_touch.len() {
+        // The block's slices of the per-bead inputs, cut once (the loop then indexes
+        // them without bounds checks: equal lengths are asserted here).
+        let n = b.wall_touch.len();
+        let range = b.first..b.first + n;
+        let (pos3, half, x_ref) = (
+            &self.pos3[range.clone()],
+            &self.half[range.clone()],
+            &self.x_ref[range.clone()],
+        );
+        let in_contact = &self.in_contact[range];
+        assert!(b.wall_hist.len() == n && b.half_next.len() == n && b.pos3_next.len() == n);
+        assert!(
+            [&bvx, &bvy, &bvz, &bwx, &bwy, &bwz]
+                .iter()
+                .all(|a| a.len() == n)
+        );
+        let first = b.first;
+        let (half_next, pos3_next) = (b.half_next, b.pos3_next);
+        // The kick, drift and checks of bead l, given its force and torque `f` and the
+        // deepest wall overlap. Written twice by a macro (a closure was not inlined): for
+        // a free bead `f` is the loop-invariant gravity alone, which the compiler folds.
+        macro_rules! integrate {
+            ($l:expr, $f:expr, $max_wall:expr) => {{
+                let (l, f, max_wall): (usize, [f64; 6], f64) = ($l, $f, $max_wall);
+                let p = pos3[l];
+                let h = &half[l];
+                let v: [f64; 6] = if self.initial {
+                    [bvx[l], bvy[l], bvz[l], bwx[l], bwy[l], bwz[l]]
+                } else {
+                    [
+                        h[0] + hv * f[0],
+                        h[1] + hv * f[1],
+                        h[2] + hv * f[2],
+                        h[3] + hw * f[3],
+                        h[4] + hw * f[4],
+                        h[5] + hw * f[5],
+                    ]
+                };
+                if self.store_vel {
+                    bvx[l] = v[0];
+                    bvy[l] = v[1];
+                    bvz[l] = v[2];
+                    bwx[l] = v[3];
+                    bwy[l] = v[4];
+                    bwz[l] = v[5];
+                }
+                let hn = [
+                    v[0] + hv * f[0],
+                    v[1] + hv * f[1],
+                    v[2] + hv * f[2],
+                    v[3] + hw * f[3],
+                    v[4] + hw * f[4],
+                    v[5] + hw * f[5],
+                ];
+                half_next[l] = hn;
+                let q = [
+                    p[0] + k.dt * hn[0],
+                    p[1] + k.dt * hn[1],
+                    p[2] + k.dt * hn[2],
+                ];
+                pos3_next[l] = q;
+                let r0 = &x_ref[l];
+                let (dx, dy, dz) = (q[0] - r0[0], q[1] - r0[1], q[2] - r0[2]);
+                let d2 = dx * dx + dy * dy + dz * dz;
+                // Fast path: most beads move less than the block's second largest (a NaN
+                // goes to `top_two` too, which counts it as +∞).
+                if d2 > max_disp2[1] || d2.is_nan() {
+                    max_disp2 = top_two(max_disp2, d2);
+                }
+                // A non-finite x(t), v(t) or force makes x(t + δt) (through v(t + δt/2)) or
+                // ω(t + δt/2) non-finite, hence this sum; `diagnose` then names which.
+                let finite = (d2 + hn[3] + hn[4] + hn[5]).is_finite();
+                if (max_wall > k.max_overlap || !finite) && error.is_none() {
+                    error = self.diagnose(first + l, f, v);
+                }
+            }};
+        }
+        let g6 = [g[0], g[1], g[2], 0.0, 0.0, 0.0];
+        // The box inside which no bead touches a wall: its centre and half-widths, shrunk
+        // by a margin far above the rounding of the wall distances below (so that the
+        // test is conservative).
+        let margin = k.r * (1.0 + 1e-9);
+        let centre: [f64; 3] = std::array::from_fn(|a| 0.5 * (w.pos[2 * a] + w.pos[2 * a + 1]));
+        let reach: [f64; 3] =
+            std::array::from_fn(|a| 0.5 * (w.pos[2 * a + 1] - w.pos[2 * a]) - margin);
+        for l in 0..n {
             let i = b.first + l;
-            let p = self.pos3[i];
-            let mut f = [g[0], g[1], g[2], 0.0, 0.0, 0.0];
-            let (s, u, e) = (
-                self.start[i] as usize,
-                self.upper[i] as usize,
-                self.start[i + 1] as usize,
-            );
+            let p = pos3[l];
+            // Most beads are far from every wall: one branch (non-short-circuit `|`)
+            // before the six.
+            let near_wall = ((p[0] - centre[0]).abs() > reach[0])
+                | ((p[1] - centre[1]).abs() > reach[1])
+                | ((p[2] - centre[2]).abs() > reach[2]);
+            let contact = in_contact[l].load(Ordering::Relaxed);
+            if !contact && !near_wall && b.wall_touch[l] == 0 {
+                // A free bead: no pair, no wall now or at the last step.
+                integrate!(l, g6, f64::NEG_INFINITY);
+                continue;
+            }
+            let mut f = g6;
             // A bead without touching pairs adds nothing: skip its row. The flag is
             // cleared here for the next pair pass (bead i belongs to this block only).
-            if self.in_contact[i].load(Ordering::Relaxed) {
-                self.in_contact[i].store(false, Ordering::Relaxed);
+            if contact {
+                in_contact[l].store(false, Ordering::Relaxed);
+                let (s, u, e) = (
+                    self.start[i] as usize,
+                    self.upper[i] as usize,
+                    self.start[i + 1] as usize,
+                );
                 // Row order (sorted by j): the lower neighbours' pairs, seen from body b…
                 for q in s..u {
                     let m = self.mirror[q] as usize;
@@ -1089,21 +1185,24 @@ impl ForceCtx<'_> {
             // The six walls: lo walls (even index) push +axis, hi walls push −axis.
             let mut max_wall = f64::NEG_INFINITY;
             let mut touch = 0u8;
-            for wi in 0..6usize {
-                let axis = wi / 2;
-                let dist = if wi.is_multiple_of(2) {
-                    p[axis] - w.pos[wi]
-                } else {
-                    w.pos[wi] - p[axis]
-                };
-                if dist < k.r {
-                    touch |= 1 << wi;
-                    let (fw, tw, delta) = self.wall_contact(i, wi, dist, &mut b.wall_hist[l][wi]);
-                    for c in 0..3 {
-                        f[c] += fw[c];
-                        f[3 + c] += tw[c];
+            if near_wall {
+                for wi in 0..6usize {
+                    let axis = wi / 2;
+                    let dist = if wi.is_multiple_of(2) {
+                        p[axis] - w.pos[wi]
+                    } else {
+                        w.pos[wi] - p[axis]
+                    };
+                    if dist < k.r {
+                        touch |= 1 << wi;
+                        let (fw, tw, delta) =
+                            self.wall_contact(i, wi, dist, &mut b.wall_hist[l][wi]);
+                        for c in 0..3 {
+                            f[c] += fw[c];
+                            f[3 + c] += tw[c];
+                        }
+                        max_wall = max_wall.max(delta);
                     }
-                    max_wall = max_wall.max(delta);
                 }
             }
             let gone = b.wall_touch[l] & !touch;
@@ -1115,56 +1214,7 @@ impl ForceCtx<'_> {
                 }
             }
             b.wall_touch[l] = touch;
-            let h = &self.half[i];
-            let v: [f64; 6] = if self.initial {
-                [bvx[l], bvy[l], bvz[l], bwx[l], bwy[l], bwz[l]]
-            } else {
-                [
-                    h[0] + hv * f[0],
-                    h[1] + hv * f[1],
-                    h[2] + hv * f[2],
-                    h[3] + hw * f[3],
-                    h[4] + hw * f[4],
-                    h[5] + hw * f[5],
-                ]
-            };
-            if self.store_vel {
-                bvx[l] = v[0];
-                bvy[l] = v[1];
-                bvz[l] = v[2];
-                bwx[l] = v[3];
-                bwy[l] = v[4];
-                bwz[l] = v[5];
-            }
-            let hn = [
-                v[0] + hv * f[0],
-                v[1] + hv * f[1],
-                v[2] + hv * f[2],
-                v[3] + hw * f[3],
-                v[4] + hw * f[4],
-                v[5] + hw * f[5],
-            ];
-            b.half_next[l] = hn;
-            let q = [
-                p[0] + k.dt * hn[0],
-                p[1] + k.dt * hn[1],
-                p[2] + k.dt * hn[2],
-            ];
-            b.pos3_next[l] = q;
-            let r0 = &self.x_ref[i];
-            let (dx, dy, dz) = (q[0] - r0[0], q[1] - r0[1], q[2] - r0[2]);
-            let d2 = dx * dx + dy * dy + dz * dz;
-            // Fast path: most beads move less than the block's second largest (a NaN
-            // fails the test and goes to `top_two`, which counts it as +∞).
-            if d2 > max_disp2[1] || d2.is_nan() {
-                max_disp2 = top_two(max_disp2, d2);
-            }
-            let suspicious = max_wall > k.max_overlap
-                || !(p[0] + p[1] + p[2]).is_finite()
-                || !(v[0] + v[1] + v[2] + v[3] + v[4] + v[5]).is_finite();
-            if suspicious && error.is_none() {
-                error = self.diagnose(i, &f, &v);
-            }
+            integrate!(l, f, max_wall);
         }
         BlockOut { max_disp2, error }
     }
