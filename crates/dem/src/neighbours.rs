@@ -119,7 +119,8 @@ impl CellGrid {
     }
 }
 
-/// Full Verlet list in compressed rows, with one tangential history per entry.
+/// Full Verlet list in compressed rows, and the list of its pairs (each once), which
+/// hold the tangential histories and the pair pass's results.
 ///
 /// Beads have a storage index (their place in the engine's arrays, which the engine
 /// renumbers in cell order for memory locality) and a fixed id (their place in the
@@ -136,25 +137,24 @@ pub struct VerletList {
     pub jid: Vec<u32>,
     /// The id of each row's bead at the build.
     pub owner: Vec<u32>,
-    /// Tangential spring displacement ξ of each entry (m); zero when not in contact.
-    pub hist: Vec<[f64; 3]>,
     /// Cutoff 2R + skin used at the last build (m).
     pub cutoff: f64,
-    /// First entry of row i whose neighbour has a higher id (the entries a pair is
-    /// evaluated in).
+    /// First entry of row i whose neighbour has a higher id (the entries in which bead
+    /// i is body a of the pair).
     pub upper: Vec<u32>,
-    /// For an entry (i, j) below `upper[i]`: the index of the entry (j, i) in row j.
-    pub mirror: Vec<u32>,
-    /// The upper entries of all rows in row order (each pair once, i < j by id): the
-    /// entry index q …
-    pub up_q: Vec<u32>,
-    /// … and its row's bead i. The pair pass runs over these as one flat loop, which
-    /// avoids a short loop per row whose exit a branch predictor cannot guess (rows
-    /// hold 1–5 entries).
-    pub up_i: Vec<u32>,
-    /// Pair result of an upper entry (i, j): force on i (N) and torque on each bead (N·m).
+    /// The pair of each entry: entries (i, j) and (j, i) both name pair c.
+    pub pair: Vec<u32>,
+    /// The pairs (a, b), storage indices with id(a) < id(b), in the order of their
+    /// entries (a, b) in the rows (so in row order of a). The pair pass runs over these
+    /// as one flat loop, which avoids a short loop per row whose exit a branch
+    /// predictor cannot guess (rows hold 1–5 entries), and reads one 8-byte pair
+    /// instead of an entry, its row and its neighbour.
+    pub pairs: Vec<[u32; 2]>,
+    /// Tangential spring displacement ξ of each pair (m); zero when not in contact.
+    pub hist: Vec<[f64; 3]>,
+    /// Pair result: force on a (N) and torque on each bead (N·m).
     pub pair_out: Vec<[f64; 6]>,
-    /// Whether an upper entry (i, j) was touching at the last force evaluation.
+    /// Whether a pair was touching at the last force evaluation.
     pub touching: Vec<bool>,
 }
 
@@ -210,24 +210,50 @@ impl VerletList {
             start.extend(ends.iter().map(|&e| base + e));
         }
         let jid: Vec<u32> = js.iter().map(|&j| id[j as usize]).collect();
-        let mut hist = vec![[0.0; 3]; js.len()];
+        // The pairs, numbered in row order of their body a; then each entry (j, i) of
+        // the other body b takes the number of its entry (i, j).
+        let upper: Vec<u32> = (0..n)
+            .map(|i| {
+                let (s, e) = (start[i] as usize, start[i + 1] as usize);
+                (s + jid[s..e].partition_point(|&g| g < id[i])) as u32
+            })
+            .collect();
+        let mut pair = vec![u32::MAX; js.len()];
+        let mut pairs = Vec::with_capacity(js.len() / 2);
+        for i in 0..n {
+            for q in upper[i] as usize..start[i + 1] as usize {
+                pair[q] = pairs.len() as u32;
+                pairs.push([i as u32, js[q]]);
+            }
+        }
+        for i in 0..n {
+            for q in start[i] as usize..upper[i] as usize {
+                let j = js[q] as usize;
+                let (uj, ej) = (upper[j] as usize, start[j + 1] as usize);
+                if let Ok(p) = jid[uj..ej].binary_search(&id[i]) {
+                    pair[q] = pair[uj + p];
+                }
+            }
+        }
+        let mut hist = vec![[0.0; 3]; pairs.len()];
         if self.start.len() == n + 1 && self.owner.len() == n {
-            // The previous row of each bead, by id.
+            // The previous row of each bead, by id; a pair's history is found in the
+            // upper part of its body a's rows (old and new), matched by the b's id.
             let mut old_row = vec![0u32; n];
             for (r, &g) in self.owner.iter().enumerate() {
                 old_row[g as usize] = r as u32;
             }
             for i in 0..n {
                 let r = old_row[id[i] as usize] as usize;
-                let (os, oe) = (self.start[r] as usize, self.start[r + 1] as usize);
-                let (ns, ne) = (start[i] as usize, start[i + 1] as usize);
+                let (os, oe) = (self.upper[r] as usize, self.start[r + 1] as usize);
+                let (ns, ne) = (upper[i] as usize, start[i + 1] as usize);
                 let (mut a, mut b) = (os, ns);
                 while a < oe && b < ne {
                     match self.jid[a].cmp(&jid[b]) {
                         std::cmp::Ordering::Less => a += 1,
                         std::cmp::Ordering::Greater => b += 1,
                         std::cmp::Ordering::Equal => {
-                            hist[b] = self.hist[a];
+                            hist[pair[b] as usize] = self.hist[self.pair[a] as usize];
                             a += 1;
                             b += 1;
                         }
@@ -235,27 +261,7 @@ impl VerletList {
                 }
             }
         }
-        let mut upper = Vec::with_capacity(n);
-        let mut mirror = vec![u32::MAX; js.len()];
-        let mut up_q = Vec::with_capacity(js.len() / 2);
-        let mut up_i = Vec::with_capacity(js.len() / 2);
-        for i in 0..n {
-            let (s, e) = (start[i] as usize, start[i + 1] as usize);
-            let u = jid[s..e].partition_point(|&g| g < id[i]);
-            upper.push((s + u) as u32);
-            for q in s + u..e {
-                up_q.push(q as u32);
-                up_i.push(i as u32);
-            }
-            for q in s..s + u {
-                let j = js[q] as usize;
-                let (sj, ej) = (start[j] as usize, start[j + 1] as usize);
-                if let Ok(p) = jid[sj..ej].binary_search(&id[i]) {
-                    mirror[q] = (sj + p) as u32;
-                }
-            }
-        }
-        self.pair_out = vec![[0.0; 6]; js.len()];
+        self.pair_out = vec![[0.0; 6]; pairs.len()];
         // A carried non-zero history marks a pair that was touching.
         self.touching = hist.iter().map(|h| *h != [0.0; 3]).collect();
         self.start = start;
@@ -264,9 +270,8 @@ impl VerletList {
         self.owner = id.to_vec();
         self.hist = hist;
         self.upper = upper;
-        self.mirror = mirror;
-        self.up_q = up_q;
-        self.up_i = up_i;
+        self.pair = pair;
+        self.pairs = pairs;
         self.cutoff = cutoff;
     }
 }

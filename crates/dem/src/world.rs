@@ -97,8 +97,8 @@ pub struct World {
     grid: CellGrid,
     x_ref: Vec<[f64; 3]>,
     blocks: Vec<usize>,
-    /// The block bounds in [`VerletList::up_q`]: block b's pairs are
-    /// `up_blocks[b]..up_blocks[b + 1]`.
+    /// The block bounds in [`VerletList::pairs`]: block b's pairs (those whose body a
+    /// is one of its beads) are `up_blocks[b]..up_blocks[b + 1]`.
     up_blocks: Vec<usize>,
     rebuilds: u64,
     /// The two largest squared displacements of x(t + δt) since the last list build,
@@ -194,9 +194,8 @@ fn split_each<'a, const K: usize>(
 
 /// Mutable view of one block of list rows for the pair pass.
 struct PairBlock<'a> {
-    /// The block's range of [`VerletList::up_q`].
-    ups: std::ops::Range<usize>,
-    base: usize,
+    /// The block's first pair in [`VerletList::pairs`].
+    first: usize,
     hist: &'a mut [[f64; 3]],
     pair_out: &'a mut [[f64; 6]],
     touching: &'a mut [bool],
@@ -451,7 +450,7 @@ impl World {
         blocks.push(n);
         self.up_blocks = blocks
             .iter()
-            .map(|&b| self.list.up_i.partition_point(|&i| (i as usize) < b))
+            .map(|&b| self.list.pairs.partition_point(|p| (p[0] as usize) < b))
             .collect();
         self.blocks = blocks;
         self.rebuilds += 1;
@@ -498,10 +497,7 @@ impl World {
     fn force_pass(&mut self, initial: bool, store_vel: bool) -> Result<(), StepError> {
         let walls = self.wall_state(self.time());
         let bounds = &self.blocks;
-        let hist_bounds: Vec<usize> = bounds
-            .iter()
-            .map(|&b| self.list.start[b] as usize)
-            .collect();
+        let pair_bounds = &self.up_blocks;
         let ctx = ForceCtx {
             k: self.k,
             step: self.step,
@@ -513,24 +509,21 @@ impl World {
             half: &self.half,
             x_ref: &self.x_ref,
             start: &self.list.start,
-            nbr: &self.list.j,
             upper: &self.list.upper,
-            mirror: &self.list.mirror,
-            up_q: &self.list.up_q,
-            up_i: &self.list.up_i,
+            pair: &self.list.pair,
+            pairs: &self.list.pairs,
             pair_out: &[],
             touching: &[],
             in_contact: &self.in_contact,
         };
-        // Pass 1: every touching pair once (entry (i, j), j > i).
-        let pair_blocks: Vec<PairBlock> = split_by(&mut self.list.hist, &hist_bounds)
+        // Pass 1: every touching pair once (body a = the lower id).
+        let pair_blocks: Vec<PairBlock> = split_by(&mut self.list.hist, pair_bounds)
             .into_iter()
-            .zip(split_by(&mut self.list.pair_out, &hist_bounds))
-            .zip(split_by(&mut self.list.touching, &hist_bounds))
+            .zip(split_by(&mut self.list.pair_out, pair_bounds))
+            .zip(split_by(&mut self.list.touching, pair_bounds))
             .enumerate()
             .map(|(bi, ((hist, pair_out), touching))| PairBlock {
-                ups: self.up_blocks[bi]..self.up_blocks[bi + 1],
-                base: hist_bounds[bi],
+                first: pair_bounds[bi],
                 hist,
                 pair_out,
                 touching,
@@ -760,11 +753,9 @@ impl World {
             half: &self.half,
             x_ref: &self.x_ref,
             start: &self.list.start,
-            nbr: &self.list.j,
             upper: &self.list.upper,
-            mirror: &self.list.mirror,
-            up_q: &self.list.up_q,
-            up_i: &self.list.up_i,
+            pair: &self.list.pair,
+            pairs: &self.list.pairs,
             pair_out: &self.list.pair_out,
             touching: &self.list.touching,
             in_contact: &self.in_contact,
@@ -774,13 +765,7 @@ impl World {
             let k = self.slot[g] as usize;
             for q in self.list.start[k] as usize..self.list.start[k + 1] as usize {
                 let h = self.list.jid[q] as usize;
-                // The history lives in the entry (lower id, higher id).
-                let e = if h > g {
-                    q
-                } else {
-                    self.list.mirror[q] as usize
-                };
-                let mut xi = self.list.hist[e];
+                let mut xi = self.list.hist[self.list.pair[q] as usize];
                 if let Some((f, _t, _d)) = ctx.pair(k, self.list.j[q] as usize, &mut xi) {
                     out.push((g, h, f));
                 }
@@ -831,11 +816,9 @@ struct ForceCtx<'a> {
     half: &'a [[f64; 6]],
     x_ref: &'a [[f64; 3]],
     start: &'a [u32],
-    nbr: &'a [u32],
     upper: &'a [u32],
-    mirror: &'a [u32],
-    up_q: &'a [u32],
-    up_i: &'a [u32],
+    pair: &'a [u32],
+    pairs: &'a [[u32; 2]],
     pair_out: &'a [[f64; 6]],
     touching: &'a [bool],
     in_contact: &'a [AtomicBool],
@@ -1000,11 +983,10 @@ impl ForceCtx<'_> {
     fn run_pairs(&self, b: PairBlock) -> Option<StepError> {
         let mut error = None;
         let d2 = 4.0 * self.k.r * self.k.r;
-        for c in b.ups {
-            // Here j > i always (by id), so i is body a (as in `pair`).
-            let (q, i) = (self.up_q[c] as usize, self.up_i[c] as usize);
-            let j = self.nbr[q] as usize;
-            let l = q - b.base;
+        let pairs = &self.pairs[b.first..b.first + b.touching.len()];
+        for (l, &[i, j]) in pairs.iter().enumerate() {
+            // Here id(i) < id(j), so i is body a (as in `pair`).
+            let (i, j) = (i as usize, j as usize);
             let [xi, yi, zi] = self.pos3[i];
             let pj = &self.pos3[j];
             let dv = [pj[0] - xi, pj[1] - yi, pj[2] - zi];
@@ -1162,7 +1144,7 @@ impl ForceCtx<'_> {
                 );
                 // Row order (sorted by j): the lower neighbours' pairs, seen from body b…
                 for q in s..u {
-                    let m = self.mirror[q] as usize;
+                    let m = self.pair[q] as usize;
                     if self.touching[m] {
                         let po = &self.pair_out[m];
                         for c in 0..3 {
@@ -1173,8 +1155,9 @@ impl ForceCtx<'_> {
                 }
                 // …then the upper ones, from body a.
                 for q in u..e {
-                    if self.touching[q] {
-                        let po = &self.pair_out[q];
+                    let m = self.pair[q] as usize;
+                    if self.touching[m] {
+                        let po = &self.pair_out[m];
                         for c in 0..3 {
                             f[c] += po[c];
                             f[3 + c] += po[3 + c];
