@@ -448,10 +448,10 @@ impl World {
             blocks.push(i.max(*blocks.last().unwrap_or(&0)));
         }
         blocks.push(n);
-        self.up_blocks = blocks
-            .iter()
-            .map(|&b| self.list.pairs.partition_point(|p| (p[0] as usize) < b))
-            .collect();
+        // The pair pass has blocks of its own, of equal numbers of pairs (a pair's work
+        // does not depend on which block holds it).
+        let pairs = self.list.pairs.len();
+        self.up_blocks = (0..=nb).map(|b| pairs * b / nb).collect();
         self.blocks = blocks;
         self.rebuilds += 1;
     }
@@ -565,7 +565,14 @@ impl World {
             store_vel,
             ..ctx
         };
-        let outs: Vec<BlockOut> = blocks.into_par_iter().map(|b| ctx.run_block(b)).collect();
+        let outs: Vec<BlockOut> = blocks
+            .into_par_iter()
+            .map(|b| match (ctx.initial, ctx.store_vel) {
+                (false, false) => ctx.run_block::<false, false>(b),
+                (false, true) => ctx.run_block::<false, true>(b),
+                (true, _) => ctx.run_block::<true, true>(b),
+            })
+            .collect();
         self.next_disp2 = outs.iter().fold([0.0f64; 2], |m, o| {
             top_two(top_two(m, o.max_disp2[0]), o.max_disp2[1])
         });
@@ -1020,7 +1027,12 @@ impl ForceCtx<'_> {
         error
     }
 
-    fn run_block(&self, b: ForceBlock) -> BlockOut {
+    /// The bead pass over one block; `INITIAL`: keep the given v(t) (the first force
+    /// evaluation); `STORE_VEL`: write v(t) (constants, so that the loop has no test of
+    /// them).
+    // `!(s <= m)` is meant: it is true for a NaN.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn run_block<const INITIAL: bool, const STORE_VEL: bool>(&self, b: ForceBlock) -> BlockOut {
         let k = &self.k;
         let w = &self.walls;
         let mut error: Option<StepError> = None;
@@ -1059,7 +1071,7 @@ impl ForceCtx<'_> {
                 let (l, f, max_wall): (usize, [f64; 6], f64) = ($l, $f, $max_wall);
                 let p = pos3[l];
                 let h = &half[l];
-                let v: [f64; 6] = if self.initial {
+                let v: [f64; 6] = if INITIAL {
                     [bvx[l], bvy[l], bvz[l], bwx[l], bwy[l], bwz[l]]
                 } else {
                     [
@@ -1071,7 +1083,7 @@ impl ForceCtx<'_> {
                         h[5] + hw * f[5],
                     ]
                 };
-                if self.store_vel {
+                if STORE_VEL {
                     bvx[l] = v[0];
                     bvy[l] = v[1];
                     bvz[l] = v[2];
@@ -1097,16 +1109,21 @@ impl ForceCtx<'_> {
                 let r0 = &x_ref[l];
                 let (dx, dy, dz) = (q[0] - r0[0], q[1] - r0[1], q[2] - r0[2]);
                 let d2 = dx * dx + dy * dy + dz * dz;
-                // Fast path: most beads move less than the block's second largest (a NaN
-                // goes to `top_two` too, which counts it as +∞).
-                if d2 > max_disp2[1] || d2.is_nan() {
-                    max_disp2 = top_two(max_disp2, d2);
-                }
                 // A non-finite x(t), v(t) or force makes x(t + δt) (through v(t + δt/2)) or
-                // ω(t + δt/2) non-finite, hence this sum; `diagnose` then names which.
-                let finite = (d2 + hn[3] + hn[4] + hn[5]).is_finite();
-                if (max_wall > k.max_overlap || !finite) && error.is_none() {
-                    error = self.diagnose(first + l, f, v);
+                // ω(t + δt/2) non-finite. `s` is d2 when the spin is finite and NaN when
+                // not (∞·0 and NaN·0 are NaN; d2 ≥ 0, so d2 + (±0) = d2), and one test of
+                // it passes most beads: those that move less than the block's second
+                // largest and are finite (a NaN fails `<=`).
+                let s = d2 + (hn[3] + hn[4] + hn[5]) * 0.0;
+                if !(s <= max_disp2[1]) || max_wall > k.max_overlap {
+                    if d2 > max_disp2[1] || d2.is_nan() {
+                        // A NaN counts as +∞ in `top_two`.
+                        max_disp2 = top_two(max_disp2, d2);
+                    }
+                    if (max_wall > k.max_overlap || !s.is_finite()) && error.is_none() {
+                        // `diagnose` names what is wrong.
+                        error = self.diagnose(first + l, f, v);
+                    }
                 }
             }};
         }

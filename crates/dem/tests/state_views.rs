@@ -108,3 +108,65 @@ fn an_instability_names_the_beads_by_their_public_index() {
         other => panic!("expected a bead–bead overlap error, got {other:?}"),
     }
 }
+
+#[test]
+fn a_bead_that_jumps_through_a_wall_is_reported_outside_the_cell() {
+    use granclust_dem::{PistonMotion, StepError};
+    // Bead 2 flies at 400 m/s towards the wall y+ = 15 mm, from the middle of the cell:
+    // one step (5.5 µs) takes it 2.2 mm, so it is never seen touching the wall, only
+    // beyond it. The other beads sit still far from everything.
+    let c = SimConfig {
+        n_particles: 3,
+        piston_motion: PistonMotion::Fixed,
+        ..SimConfig::default()
+    };
+    let setup = c.validate().expect("valid");
+    let pos = [[0.0, -0.005, 0.0], [0.005, 0.0, 0.0], [-0.005, 0.0, 0.0]];
+    let vel = [[0.0; 3], [0.0; 3], [0.0, 400.0, 0.0]];
+    let mut w = World::from_state(setup, &pos, &vel, &[[0.0; 3]; 3]).expect("state");
+    match w.advance(100) {
+        Err(StepError::OutsideCell {
+            particle, y, step, ..
+        }) => {
+            assert_eq!(particle, 2);
+            assert!(y > 0.015, "{y}");
+            assert!((2..=10).contains(&step), "{step}");
+        }
+        other => panic!("expected the bead outside the cell, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_non_finite_velocity_is_reported_with_its_bead() {
+    use granclust_dem::ConfigError;
+    // The first force evaluation (at construction) runs the same checks as every step.
+    let c = SimConfig {
+        n_particles: 3,
+        piston_motion: granclust_dem::PistonMotion::Fixed,
+        ..SimConfig::default()
+    };
+    let setup = c.validate().expect("valid");
+    let pos = [[0.0, -0.005, 0.0], [0.005, 0.0, 0.0], [-0.005, 0.0, 0.0]];
+    let vel = [[0.0; 3], [0.0, 0.0, f64::NAN], [0.0; 3]];
+    match World::from_state(setup, &pos, &vel, &[[0.0; 3]; 3]) {
+        Err(ConfigError::BadState(text)) => {
+            assert!(
+                text.contains("particle 1") && text.contains("non-finite velocity"),
+                "{text}"
+            );
+        }
+        other => panic!("expected a non-finite velocity, got {other:?}"),
+    }
+    // The same for a spin only (it does not move the bead).
+    let setup = c.validate().expect("valid");
+    let spin = [[0.0; 3], [0.0; 3], [f64::INFINITY, 0.0, 0.0]];
+    match World::from_state(setup, &pos, &[[0.0; 3]; 3], &spin) {
+        Err(ConfigError::BadState(text)) => {
+            assert!(
+                text.contains("particle 2") && text.contains("non-finite velocity"),
+                "{text}"
+            );
+        }
+        other => panic!("expected a non-finite spin, got {other:?}"),
+    }
+}
