@@ -1,8 +1,9 @@
 //! Neighbour search: a uniform cell grid builds (rows in parallel) a full Verlet list (every pair (i, j)
 //! with |ri − rj| < 2R + skin appears in the lists of both i and j, sorted by j).
-//! The tangential history of each entry lives beside it and is carried across
-//! rebuilds. The list is rebuilt when a bead has moved more than skin/2 since the
-//! last build, so no pair closer than 2R is ever missing.
+//! Each pair is also listed once (`VerletList::pairs`) with its tangential history,
+//! which is carried across rebuilds. The engine rebuilds the list when the two largest
+//! displacements since the last build add up to more than the skin, so no pair closer
+//! than 2R is ever missing.
 
 use rayon::prelude::*;
 
