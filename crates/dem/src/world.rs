@@ -96,6 +96,10 @@ pub struct World {
     list: VerletList,
     grid: CellGrid,
     x_ref: Vec<[f64; 3]>,
+    /// 1 when bead i may touch a fixed wall (y or z) before the next list build: it was
+    /// within R + skin of one at the last build (a bead moves less than the skin between
+    /// builds), 0 otherwise.
+    near_fixed: Vec<u8>,
     blocks: Vec<usize>,
     /// The block bounds in [`VerletList::pairs`]: block b's pairs (those whose body a
     /// is one of its beads) are `up_blocks[b]..up_blocks[b + 1]`.
@@ -350,6 +354,7 @@ impl World {
             list: VerletList::default(),
             grid,
             x_ref: vec![[0.0; 3]; n],
+            near_fixed: vec![1; n],
             blocks: Vec::new(),
             up_blocks: Vec::new(),
             rebuilds: 0,
@@ -434,6 +439,16 @@ impl World {
         for i in 0..n {
             self.x_ref[i] = self.pos3[i];
         }
+        // A margin far above the rounding of the distances and of the displacement test.
+        let reach = self.k.r + self.k.skin * (1.0 + 1e-9) + 1e-12;
+        let walls = self.wall_state(self.time()).pos;
+        for (flag, p) in self.near_fixed.iter_mut().zip(&self.pos3) {
+            let far = p[1] - walls[2] > reach
+                && walls[3] - p[1] > reach
+                && p[2] - walls[4] > reach
+                && walls[5] - p[2] > reach;
+            *flag = u8::from(!far);
+        }
         // Blocks balanced on beads + list entries.
         let n = self.len();
         let nb = (self.setup.threads() * BLOCKS_PER_THREAD).clamp(1, n.max(1));
@@ -508,6 +523,7 @@ impl World {
             pos3: &self.pos3,
             half: &self.half,
             x_ref: &self.x_ref,
+            near_fixed: &self.near_fixed,
             start: &self.list.start,
             upper: &self.list.upper,
             pair: &self.list.pair,
@@ -759,6 +775,7 @@ impl World {
             pos3: &self.pos3,
             half: &self.half,
             x_ref: &self.x_ref,
+            near_fixed: &self.near_fixed,
             start: &self.list.start,
             upper: &self.list.upper,
             pair: &self.list.pair,
@@ -822,6 +839,7 @@ struct ForceCtx<'a> {
     pos3: &'a [[f64; 3]],
     half: &'a [[f64; 6]],
     x_ref: &'a [[f64; 3]],
+    near_fixed: &'a [u8],
     start: &'a [u32],
     upper: &'a [u32],
     pair: &'a [u32],
@@ -1054,6 +1072,7 @@ impl ForceCtx<'_> {
             &self.half[range.clone()],
             &self.x_ref[range.clone()],
         );
+        let near_fixed = &self.near_fixed[range.clone()];
         let in_contact = &self.in_contact[range];
         assert!(b.wall_hist.len() == n && b.half_next.len() == n && b.pos3_next.len() == n);
         assert!(
@@ -1140,9 +1159,12 @@ impl ForceCtx<'_> {
             let p = pos3[l];
             // Most beads are far from every wall: one branch (non-short-circuit `|`)
             // before the six.
-            let near_wall = ((p[0] - centre[0]).abs() > reach[0])
-                | ((p[1] - centre[1]).abs() > reach[1])
-                | ((p[2] - centre[2]).abs() > reach[2]);
+            // The fixed walls only for the beads flagged at the list build.
+            let near_piston = (p[0] - centre[0]).abs() > reach[0];
+            let near_wall = near_piston
+                || (near_fixed[l] != 0
+                    && (((p[1] - centre[1]).abs() > reach[1])
+                        | ((p[2] - centre[2]).abs() > reach[2])));
             let contact = in_contact[l].load(Ordering::Relaxed);
             if !contact && !near_wall && b.wall_touch[l] == 0 {
                 // A free bead: no pair, no wall now or at the last step.
