@@ -59,7 +59,23 @@ fn locate(flag: Option<PathBuf>) -> anyhow::Result<Bundle> {
     )))
 }
 
-fn print_text(answers: &[Answer]) {
+fn print_text(bundle: &Bundle, answers: &[Answer]) {
+    let d = &bundle.manifest.dataset;
+    println!(
+        "models: {} (trained on {}, {} rows{})",
+        bundle
+            .dir
+            .canonicalize()
+            .unwrap_or_else(|_| bundle.dir.clone())
+            .display(),
+        d.path,
+        d.rows,
+        if d.coverage.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", d.coverage)
+        }
+    );
     for a in answers {
         println!(
             "N = {}, A = {} mm, θ/π = {}",
@@ -104,7 +120,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             println!("{}", serde_json::to_string_pretty(&answers[0])?);
         }
     } else {
-        print_text(&answers);
+        print_text(&bundle, &answers);
     }
     if args.json {
         // The text output carries its warnings; JSON carries them too, and stderr shows them.

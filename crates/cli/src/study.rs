@@ -67,6 +67,7 @@ impl Progress for Bar {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let table = Table::read_csv(&args.dataset).map_err(ml_error)?;
+    eprintln!("dataset {}: {}", args.dataset.display(), table.coverage());
     let criteria = if args.criteria.is_empty() {
         table.criteria()
     } else {

@@ -16,25 +16,20 @@ fn synthetic_385() -> PathBuf {
 fn study_writes_tables_bundle_and_report_that_predict_loads() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("study");
-    let output = granclust()
-        .args([
-            "study",
-            "--quiet",
-            "--splits",
-            "interpolation,extrapolation-n",
-        ])
-        .arg("--dataset")
-        .arg(synthetic_385())
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
+    let output = crate::succeed(
+        granclust()
+            .args([
+                "study",
+                "--quiet",
+                "--splits",
+                "interpolation,extrapolation-n",
+            ])
+            .arg("--dataset")
+            .arg(synthetic_385())
+            .arg("--out")
+            .arg(&out),
     );
+    let stdout = String::from_utf8_lossy(&output.stdout);
     // The SPEC §4 table headers are printed.
     assert!(
         stdout.contains("RMSE") && stdout.contains("MAE"),
@@ -60,25 +55,20 @@ fn study_writes_tables_bundle_and_report_that_predict_loads() {
         );
     }
 
-    let output = granclust()
-        .args([
-            "predict",
-            "--particles",
-            "4000",
-            "--amplitude-mm",
-            "3",
-            "--phase-pi",
-            "0.5",
-            "--json",
-        ])
-        .arg("--models")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
+    let output = crate::succeed(
+        granclust()
+            .args([
+                "predict",
+                "--particles",
+                "4000",
+                "--amplitude-mm",
+                "3",
+                "--phase-pi",
+                "0.5",
+                "--json",
+            ])
+            .arg("--models")
+            .arg(&out),
     );
     let answer: serde_json::Value =
         serde_json::from_slice(&output.stdout).expect("predict --json prints JSON");

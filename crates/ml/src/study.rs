@@ -178,6 +178,10 @@ pub struct DatasetInfo {
     pub rows: usize,
     /// Schema.
     pub schema: crate::table::Schema,
+    /// How much of its own axes' product grid the dataset covers ([`crate::table::Coverage`]),
+    /// in words; empty in files written before it was recorded.
+    #[serde(default)]
+    pub coverage: String,
 }
 
 impl DatasetInfo {
@@ -188,6 +192,7 @@ impl DatasetInfo {
             fnv1a64: table.hash.clone(),
             rows: table.len(),
             schema: table.schema,
+            coverage: table.coverage().to_string(),
         }
     }
 }

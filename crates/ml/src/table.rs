@@ -296,6 +296,74 @@ impl Table {
         }
         d
     }
+
+    /// How much of the grid its own axes span the table covers: the distinct values of each
+    /// input, the distinct points, and the size of the product grid of those values. A partial
+    /// sweep covers fewer points than its axes span; the study says so rather than pass it off
+    /// as the whole grid.
+    pub fn coverage(&self) -> Coverage {
+        let all: Vec<usize> = (0..self.len()).collect();
+        let mut axes = [0usize; 3];
+        for (k, axis) in axes.iter_mut().enumerate() {
+            let mut v: Vec<i64> = self
+                .x
+                .iter()
+                .map(|x| (x[k] / POINT_KEY_RESOLUTION).round() as i64)
+                .collect();
+            v.sort_unstable();
+            v.dedup();
+            *axis = v.len();
+        }
+        Coverage {
+            rows: self.len(),
+            points: self.points(&all).len(),
+            axes,
+        }
+    }
+}
+
+/// The table's coverage of the product grid its axes span ([`Table::coverage`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Coverage {
+    /// Rows of the table (replicas included).
+    pub rows: usize,
+    /// Distinct (N, A, θ/π) points.
+    pub points: usize,
+    /// Distinct values of N, A and θ/π.
+    pub axes: [usize; 3],
+}
+
+impl Coverage {
+    /// Points of the product grid of the axes' values.
+    pub fn grid_points(&self) -> usize {
+        self.axes.iter().product()
+    }
+
+    /// True when every point of the product grid has a row.
+    pub fn is_complete(&self) -> bool {
+        self.points == self.grid_points()
+    }
+}
+
+impl std::fmt::Display for Coverage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let [n, a, t] = self.axes;
+        write!(
+            f,
+            "{} rows at {} distinct points of the {n} N × {a} A × {t} θ = {} grid its values span",
+            self.rows,
+            self.points,
+            self.grid_points()
+        )?;
+        if !self.is_complete() {
+            write!(
+                f,
+                " ({} points missing: a partial grid)",
+                self.grid_points() - self.points
+            )?;
+        }
+        Ok(())
+    }
 }
 
 /// The seed-to-seed scatter of a target over replicated points: the pooled within-point standard
@@ -398,4 +466,52 @@ pub fn read_points(path: impl AsRef<Path>) -> Result<Vec<[f64; 3]>, MlError> {
         points.push(p);
     }
     Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(x: Vec<[f64; 3]>) -> Table {
+        let n = x.len();
+        Table {
+            path: PathBuf::from("t.csv"),
+            hash: String::new(),
+            schema: Schema::Dataset,
+            x,
+            targets: vec![(Criterion::Ks, vec![0.0; n])],
+        }
+    }
+
+    #[test]
+    fn coverage_counts_distinct_points_and_the_missing_ones_of_the_product_grid() {
+        // 2 N × 2 A × 1 θ = 4 grid points; 3 present, one of them replicated.
+        let t = table(vec![
+            [1834.0, 2.0, 1.0],
+            [1834.0, 5.0, 1.0],
+            [5643.0, 2.0, 1.0],
+            [1834.0, 2.0, 1.0],
+        ]);
+        let c = t.coverage();
+        assert_eq!(c.rows, 4);
+        assert_eq!(c.points, 3);
+        assert_eq!(c.axes, [2, 2, 1]);
+        assert_eq!(c.grid_points(), 4);
+        assert!(!c.is_complete());
+        assert!(c.to_string().contains("1 points missing"), "{c}");
+    }
+
+    #[test]
+    fn coverage_of_a_full_grid_is_complete() {
+        let mut x = Vec::new();
+        for n in [1834.0, 2214.0, 5643.0] {
+            for a in [2.0, 5.0] {
+                x.push([n, a, 0.5]);
+            }
+        }
+        let c = table(x).coverage();
+        assert!(c.is_complete());
+        assert_eq!(c.grid_points(), 6);
+        assert!(!c.to_string().contains("missing"), "{c}");
+    }
 }

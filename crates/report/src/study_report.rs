@@ -147,6 +147,12 @@ pub fn write_study_report_with(
         fmt(study.wall_seconds, 1),
         input.phase_pi
     ));
+    if !study.dataset.coverage.is_empty() {
+        overview.paragraphs.push(format!(
+            "Coverage: {}. Points without a row are grey in the maps.",
+            study.dataset.coverage
+        ));
+    }
     let rows: Option<Vec<DatasetRow>> = match &dataset {
         Some((Ok(rows), path)) => {
             overview.paragraphs.push(dataset_card(rows, path));

@@ -37,6 +37,8 @@ pub struct DatasetView {
     pub fnv1a64: String,
     /// Data rows.
     pub rows: usize,
+    /// Coverage of the grid its axes span, in words (empty in older files).
+    pub coverage: String,
 }
 
 /// The study's configuration.

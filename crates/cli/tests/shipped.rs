@@ -1,0 +1,83 @@
+//! The shipped dataset and bundle (`scripts/ship-dataset.sh`): the CSV is what `sweep collect`
+//! makes of the committed point records, the bundle was trained on that CSV, and `predict` loads
+//! it by default. They guard against a CSV or bundle left stale when points are added.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn granclust() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granclust"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn shipped_csv() -> PathBuf {
+    repo().join("data/vipgran-693.csv")
+}
+
+#[test]
+fn shipped_dataset_rows_are_what_collect_makes_of_their_point_records() {
+    let dir = tempfile::tempdir().unwrap();
+    let fresh = dir.path().join("fresh.csv");
+    crate::succeed(
+        granclust()
+            .args(["sweep", "collect", "--dir"])
+            .arg(repo().join("data/sweeps/vipgran-693"))
+            .arg("--out")
+            .arg(&fresh),
+    );
+    let fresh = std::fs::read_to_string(&fresh).unwrap();
+    let shipped = std::fs::read_to_string(shipped_csv()).unwrap();
+    let fresh_rows: std::collections::HashSet<&str> = fresh.lines().collect();
+    let shipped_rows: Vec<&str> = shipped.lines().collect();
+    assert!(shipped_rows.len() > 1, "the shipped CSV has no rows");
+    assert_eq!(shipped_rows[0], fresh.lines().next().unwrap(), "header");
+    // Points finished after the CSV was shipped may exist (a sweep in progress); every shipped
+    // row must still be exactly its record's row.
+    for row in &shipped_rows {
+        assert!(
+            fresh_rows.contains(row),
+            "shipped row not produced by its point record: {row}"
+        );
+    }
+}
+
+#[test]
+fn shipped_bundle_was_trained_on_the_shipped_dataset() {
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(repo().join("data/models/manifest.json")).unwrap())
+            .unwrap();
+    let bytes = std::fs::read(shipped_csv()).unwrap();
+    let rows = String::from_utf8_lossy(&bytes).lines().count() - 1;
+    assert_eq!(
+        manifest["dataset"]["fnv1a64"].as_str().unwrap(),
+        granclust_ml::table::fnv1a64(&bytes),
+        "data/models was trained on another CSV: rerun scripts/ship-dataset.sh"
+    );
+    assert_eq!(manifest["dataset"]["rows"].as_u64().unwrap() as usize, rows);
+}
+
+#[test]
+fn predict_loads_the_shipped_bundle_by_default_and_names_its_dataset() {
+    let output = crate::succeed(granclust().env_remove("GRANCLUST_MODELS").args([
+        "predict",
+        "--particles",
+        "3000",
+        "--amplitude-mm",
+        "4",
+        "--phase-pi",
+        "1",
+    ]));
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(text.contains("data/models"), "{text}");
+    assert!(text.contains("trained on data/vipgran-693.csv"), "{text}");
+    for criterion in ["ks", "caging"] {
+        assert!(
+            text.lines()
+                .any(|l| l.trim_start().starts_with(criterion) && l.contains("P(cluster)")),
+            "{criterion}: {text}"
+        );
+    }
+}
