@@ -150,6 +150,20 @@ struct WallState {
     v_hi: f64,
 }
 
+/// Half a kick: velocity and spin `v` advanced by the force and torque `f` over δt/2
+/// (`hv` = δt/(2m), `hw` = δt/(2I)).
+#[inline(always)]
+fn kick(v: &[f64; 6], f: &[f64; 6], hv: f64, hw: f64) -> [f64; 6] {
+    [
+        v[0] + hv * f[0],
+        v[1] + hv * f[1],
+        v[2] + hv * f[2],
+        v[3] + hw * f[3],
+        v[4] + hw * f[4],
+        v[5] + hw * f[5],
+    ]
+}
+
 /// The two largest of `top` (largest first) and `d2`; a NaN counts as +∞ (it forces a
 /// rebuild and is reported at the next step).
 #[inline(always)]
@@ -1093,14 +1107,7 @@ impl ForceCtx<'_> {
                 let v: [f64; 6] = if INITIAL {
                     [bvx[l], bvy[l], bvz[l], bwx[l], bwy[l], bwz[l]]
                 } else {
-                    [
-                        h[0] + hv * f[0],
-                        h[1] + hv * f[1],
-                        h[2] + hv * f[2],
-                        h[3] + hw * f[3],
-                        h[4] + hw * f[4],
-                        h[5] + hw * f[5],
-                    ]
+                    kick(h, &f, hv, hw)
                 };
                 if STORE_VEL {
                     bvx[l] = v[0];
@@ -1110,14 +1117,7 @@ impl ForceCtx<'_> {
                     bwy[l] = v[4];
                     bwz[l] = v[5];
                 }
-                let hn = [
-                    v[0] + hv * f[0],
-                    v[1] + hv * f[1],
-                    v[2] + hv * f[2],
-                    v[3] + hw * f[3],
-                    v[4] + hw * f[4],
-                    v[5] + hw * f[5],
-                ];
+                let hn = kick(&v, &f, hv, hw);
                 half_next[l] = hn;
                 let q = [
                     p[0] + k.dt * hn[0],
