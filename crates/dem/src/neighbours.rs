@@ -157,7 +157,16 @@ pub struct VerletList {
     pub pair_out: Vec<[f64; 6]>,
     /// Whether a pair was touching at the last force evaluation.
     pub touching: Vec<bool>,
+    /// After [`VerletList::sort_by_gap`]: the pairs of gap bin k (gap at the build
+    /// |ra − rb| − 2R in [k, k + 1) · skin / GAP_BINS; touching pairs in bin 0) are
+    /// `pairs[bin_end[k − 1]..bin_end[k]]`.
+    pub bin_end: [usize; GAP_BINS],
+    /// The width of a gap bin (m): skin / GAP_BINS; 0 when the pairs are not sorted by gap.
+    pub bin_width: f64,
 }
+
+/// Gap bins of [`VerletList::sort_by_gap`].
+pub const GAP_BINS: usize = 8;
 
 impl VerletList {
     /// Rebuilds the list with cutoff `cutoff` (m) from positions in storage order and
@@ -274,6 +283,87 @@ impl VerletList {
         self.pair = pair;
         self.pairs = pairs;
         self.cutoff = cutoff;
+        // Not sorted by gap: every pair may touch.
+        self.bin_end = [self.pairs.len(); GAP_BINS];
+        self.bin_width = 0.0;
+    }
+
+    /// Renumbers the pairs by their gap at the build, |ra − rb| − `contact` (positions in
+    /// storage order, as given to [`VerletList::rebuild`]), in [`GAP_BINS`] bins of width
+    /// `skin / GAP_BINS`, in row order within a bin; a touching pair goes to bin 0 whatever
+    /// its gap. A pair whose gap exceeds the sum of its two beads' displacements since the
+    /// build cannot touch, so when no two beads have moved more than D in all, only the
+    /// pairs before [`VerletList::may_touch`]`(D)` need a distance test, and a pair once
+    /// tested stays tested until the next build (D only grows). Where the pairs are
+    /// numbered does not change any result: each pair's work is its own.
+    pub fn sort_by_gap(&mut self, x: &[f64], y: &[f64], z: &[f64], contact: f64, skin: f64) {
+        let width = skin / GAP_BINS as f64;
+        let bin: Vec<u8> = self
+            .pairs
+            .iter()
+            .zip(&self.touching)
+            .map(|(&[a, b], &touching)| {
+                let (a, b) = (a as usize, b as usize);
+                let (dx, dy, dz) = (x[b] - x[a], y[b] - y[a], z[b] - z[a]);
+                let gap = (dx * dx + dy * dy + dz * dz).sqrt() - contact;
+                if touching || gap.is_nan() || gap < 0.0 {
+                    0
+                } else {
+                    // `as` saturates: a gap beyond the skin goes to the last bin.
+                    ((gap / width) as usize).min(GAP_BINS - 1) as u8
+                }
+            })
+            .collect();
+        let mut end = [0usize; GAP_BINS];
+        for &k in &bin {
+            end[k as usize] += 1;
+        }
+        for k in 1..GAP_BINS {
+            end[k] += end[k - 1];
+        }
+        // Stable counting sort: new[c] for each old pair number c.
+        let mut next: [usize; GAP_BINS] =
+            std::array::from_fn(|k| if k == 0 { 0 } else { end[k - 1] });
+        let new: Vec<u32> = bin
+            .iter()
+            .map(|&k| {
+                let c = next[k as usize];
+                next[k as usize] += 1;
+                c as u32
+            })
+            .collect();
+        fn place<T: Copy + Default>(v: &mut Vec<T>, new: &[u32]) {
+            let mut out = vec![T::default(); v.len()];
+            for (c, &n) in new.iter().enumerate() {
+                out[n as usize] = v[c];
+            }
+            *v = out;
+        }
+        place(&mut self.pairs, &new);
+        place(&mut self.hist, &new);
+        place(&mut self.touching, &new);
+        for m in &mut self.pair {
+            *m = new[*m as usize];
+        }
+        self.bin_end = end;
+        self.bin_width = width;
+    }
+
+    /// The number of leading pairs (after [`VerletList::sort_by_gap`]) that may touch when
+    /// the two beads of any pair have moved at most `moved` (m) in all since the build:
+    /// those of every bin whose lower gap bound is not above `moved`, with a margin of
+    /// 10⁻⁶ of a bin, far above the rounding of the gaps and of `moved`. Every pair before
+    /// the list is sorted (or when `moved` is NaN).
+    pub fn may_touch(&self, moved: f64) -> usize {
+        if self.bin_width <= 0.0 || moved.is_nan() {
+            return self.pairs.len();
+        }
+        let reach = moved + 1e-6 * self.bin_width;
+        let bins = (0..GAP_BINS)
+            .take_while(|&k| k as f64 * self.bin_width <= reach)
+            .count();
+        // Bin 0 always counts (k = 0 is not above a reach ≥ 0).
+        self.bin_end[bins.saturating_sub(1)]
     }
 }
 
@@ -290,4 +380,121 @@ pub fn brute_force_pairs(x: &[f64], y: &[f64], z: &[f64], cutoff: f64) -> Vec<(u
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Beads at random in a 10 mm box (an LCG, fixed seed) and their list at cutoff 1.4 mm.
+    fn random_list(n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>, VerletList) {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 1e-2
+        };
+        let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
+        for _ in 0..n {
+            x.push(next());
+            y.push(next());
+            z.push(next());
+        }
+        let mut grid = CellGrid::new([0.0; 3], [1e-2; 3], 1.4e-3);
+        grid.bin(&x, &y, &z);
+        let id: Vec<u32> = (0..n as u32).collect();
+        let mut list = VerletList::default();
+        list.rebuild(&grid, &x, &y, &z, &id, 1.4e-3);
+        (x, y, z, list)
+    }
+
+    fn gap(x: &[f64], y: &[f64], z: &[f64], [a, b]: [u32; 2]) -> f64 {
+        let (a, b) = (a as usize, b as usize);
+        ((x[b] - x[a]).powi(2) + (y[b] - y[a]).powi(2) + (z[b] - z[a]).powi(2)).sqrt() - 1e-3
+    }
+
+    #[test]
+    fn pairs_sorted_by_gap_keep_their_entries_and_history_and_lie_in_their_bins() {
+        let (x, y, z, mut list) = random_list(3000);
+        // Mark every 7th pair touching, with a history that names it.
+        for (c, &[a, b]) in list.pairs.iter().enumerate() {
+            if c % 7 == 0 {
+                list.hist[c] = [a as f64, b as f64, 1.0];
+                list.touching[c] = true;
+            }
+        }
+        let before: std::collections::BTreeSet<[u32; 2]> = list.pairs.iter().copied().collect();
+        list.sort_by_gap(&x, &y, &z, 1e-3, 0.4e-3);
+        let after: std::collections::BTreeSet<[u32; 2]> = list.pairs.iter().copied().collect();
+        assert_eq!(before, after);
+        assert!(list.pairs.len() > 1000, "{} pairs", list.pairs.len());
+        // Every entry (i, j) names the pair of i and j.
+        for i in 0..x.len() {
+            for q in list.start[i] as usize..list.start[i + 1] as usize {
+                let [a, b] = list.pairs[list.pair[q] as usize];
+                let j = list.j[q];
+                assert!([a, b] == [i as u32, j] || [a, b] == [j, i as u32]);
+            }
+        }
+        let w = 0.4e-3 / GAP_BINS as f64;
+        let mut lo = 0;
+        let mut bins_used = 0;
+        for (k, &end) in list.bin_end.iter().enumerate() {
+            bins_used += usize::from(end > lo);
+            for c in lo..end {
+                let [a, b] = list.pairs[c];
+                if list.touching[c] {
+                    assert_eq!(k, 0, "a touching pair outside bin 0");
+                    assert_eq!(list.hist[c], [a as f64, b as f64, 1.0], "history moved");
+                } else {
+                    assert_eq!(list.hist[c], [0.0; 3]);
+                    let g = gap(&x, &y, &z, [a, b]);
+                    let (glo, ghi) = (k as f64 * w, (k + 1) as f64 * w);
+                    assert!(
+                        (g < 0.0 && k == 0) || (g >= glo && (g < ghi || k == GAP_BINS - 1)),
+                        "pair {c} gap {g} in bin {k}"
+                    );
+                }
+            }
+            lo = end;
+        }
+        assert_eq!(lo, list.pairs.len());
+        assert_eq!(bins_used, GAP_BINS, "every bin holds pairs here");
+    }
+
+    #[test]
+    fn may_touch_covers_every_pair_whose_gap_is_within_the_displacement() {
+        let (x, y, z, mut list) = random_list(3000);
+        assert_eq!(list.may_touch(0.0), list.pairs.len(), "unsorted: all");
+        list.sort_by_gap(&x, &y, &z, 1e-3, 0.4e-3);
+        let mut prev = 0;
+        for moved in [
+            0.0,
+            1e-9,
+            0.05e-3,
+            0.0500001e-3,
+            0.13e-3,
+            0.2e-3,
+            0.39e-3,
+            0.4e-3,
+        ] {
+            let m = list.may_touch(moved);
+            assert!(m >= prev, "may_touch grows with the displacement");
+            prev = m;
+            for (c, &p) in list.pairs.iter().enumerate() {
+                if gap(&x, &y, &z, p) <= moved {
+                    assert!(
+                        c < m,
+                        "moved {moved}: pair {c} of gap within it is left out"
+                    );
+                }
+            }
+            assert!(
+                m < list.pairs.len() || moved >= 0.35e-3,
+                "moved {moved}: all {m}"
+            );
+        }
+        assert_eq!(list.may_touch(f64::NAN), list.pairs.len());
+    }
 }

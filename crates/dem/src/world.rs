@@ -101,9 +101,15 @@ pub struct World {
     /// builds), 0 otherwise.
     near_fixed: Vec<u8>,
     blocks: Vec<usize>,
-    /// The block bounds in [`VerletList::pairs`]: block b's pairs (those whose body a
-    /// is one of its beads) are `up_blocks[b]..up_blocks[b + 1]`.
+    /// The block bounds of the pair pass in [`VerletList::pairs`]: blocks of equal
+    /// numbers of the `checked` leading pairs (a pair's work does not depend on which
+    /// block holds it).
     up_blocks: Vec<usize>,
+    /// The leading pairs that the pair pass tests ([`VerletList::may_touch`] of `moved`).
+    checked: usize,
+    /// The largest sum of the two largest displacements since the last list build (m):
+    /// no pair's two beads have moved more in all.
+    moved: f64,
     rebuilds: u64,
     /// The two largest squared displacements of x(t + δt) since the last list build,
     /// largest first (m²).
@@ -371,6 +377,8 @@ impl World {
             near_fixed: vec![1; n],
             blocks: Vec::new(),
             up_blocks: Vec::new(),
+            checked: usize::MAX,
+            moved: 0.0,
             rebuilds: 0,
             next_disp2: [0.0; 2],
             k,
@@ -450,9 +458,23 @@ impl World {
         self.grid.renumber_in_cell_order();
         let [x, y, z] = &self.list_pos;
         self.list.rebuild(&self.grid, x, y, z, &self.id, cutoff);
+        self.list.sort_by_gap(x, y, z, 2.0 * self.k.r, self.k.skin);
+        self.moved = 0.0;
+        self.checked = usize::MAX;
         for i in 0..n {
             self.x_ref[i] = self.pos3[i];
         }
+        // The displacements of the look-ahead x(t + δt) from the new reference: between
+        // steps (`rebuild_neighbours`) the next step's rebuild test and pair count need
+        // them; inside a step the force pass that follows overwrites them.
+        self.next_disp2 = self
+            .pos3_next
+            .iter()
+            .zip(&self.x_ref)
+            .fold([0.0f64; 2], |m, (q, r)| {
+                let d2 = (q[0] - r[0]).powi(2) + (q[1] - r[1]).powi(2) + (q[2] - r[2]).powi(2);
+                top_two(m, d2)
+            });
         // A margin far above the rounding of the distances and of the displacement test.
         let reach = self.k.r + self.k.skin * (1.0 + 1e-9) + 1e-12;
         let walls = self.wall_state(self.time()).pos;
@@ -477,10 +499,6 @@ impl World {
             blocks.push(i.max(*blocks.last().unwrap_or(&0)));
         }
         blocks.push(n);
-        // The pair pass has blocks of its own, of equal numbers of pairs (a pair's work
-        // does not depend on which block holds it).
-        let pairs = self.list.pairs.len();
-        self.up_blocks = (0..=nb).map(|b| pairs * b / nb).collect();
         self.blocks = blocks;
         self.rebuilds += 1;
     }
@@ -515,8 +533,11 @@ impl World {
         // once the displacements of its two beads add up to more than the skin: rebuild
         // when the two largest do (a NaN is stored as ∞, so it rebuilds too).
         let [d1, d2] = self.next_disp2;
-        if d1.sqrt() + d2.sqrt() > self.k.skin {
+        let moved = d1.sqrt() + d2.sqrt();
+        if moved > self.k.skin {
             self.rebuild();
+        } else {
+            self.moved = self.moved.max(moved);
         }
         self.force_pass(false, store_vel)
     }
@@ -525,6 +546,13 @@ impl World {
     /// as given when `initial`), v(t + δt/2) and the look-ahead x(t + δt).
     fn force_pass(&mut self, initial: bool, store_vel: bool) -> Result<(), StepError> {
         let walls = self.wall_state(self.time());
+        // Only the pairs that may touch, in blocks of equal numbers of pairs.
+        let checked = self.list.may_touch(self.moved);
+        if checked != self.checked {
+            let nb = self.blocks.len().saturating_sub(1).max(1);
+            self.up_blocks = (0..=nb).map(|b| checked * b / nb).collect();
+            self.checked = checked;
+        }
         let bounds = &self.blocks;
         let pair_bounds = &self.up_blocks;
         let ctx = ForceCtx {
@@ -546,7 +574,8 @@ impl World {
             touching: &[],
             in_contact: &self.in_contact,
         };
-        // Pass 1: every touching pair once (body a = the lower id).
+        // Pass 1: every touching pair once (body a = the lower id), among the pairs that
+        // may touch.
         let pair_blocks: Vec<PairBlock> = split_by(&mut self.list.hist, pair_bounds)
             .into_iter()
             .zip(split_by(&mut self.list.pair_out, pair_bounds))
