@@ -157,10 +157,13 @@ pub struct VerletList {
     pub pair_out: Vec<[f64; 6]>,
     /// Whether a pair was touching at the last force evaluation.
     pub touching: Vec<bool>,
-    /// After [`VerletList::sort_by_gap`]: the pairs of gap bin k (gap at the build
-    /// |ra − rb| − 2R in [k, k + 1) · skin / GAP_BINS; touching pairs in bin 0) are
-    /// `pairs[bin_end[k − 1]..bin_end[k]]`.
-    pub bin_end: [usize; GAP_BINS],
+    /// The blocks of pairs of [`VerletList::sort_by_gap`]: block b is
+    /// `pairs[blocks[b]..blocks[b + 1]]`.
+    pub blocks: Vec<usize>,
+    /// After [`VerletList::sort_by_gap`]: the pairs of block b in gap bin k (gap at the
+    /// build |ra − rb| − 2R in [k, k + 1) · skin / GAP_BINS; touching pairs in bin 0) are
+    /// `pairs[bin_end[b][k − 1]..bin_end[b][k]]` (from `blocks[b]` for k = 0).
+    pub bin_end: Vec<[usize; GAP_BINS]>,
     /// The width of a gap bin (m): skin / GAP_BINS; 0 when the pairs are not sorted by gap.
     pub bin_width: f64,
 }
@@ -283,20 +286,33 @@ impl VerletList {
         self.pair = pair;
         self.pairs = pairs;
         self.cutoff = cutoff;
-        // Not sorted by gap: every pair may touch.
-        self.bin_end = [self.pairs.len(); GAP_BINS];
+        // Not sorted by gap: one block, every pair tested.
+        self.blocks = vec![0, self.pairs.len()];
+        self.bin_end = vec![[self.pairs.len(); GAP_BINS]];
         self.bin_width = 0.0;
     }
 
     /// Renumbers the pairs by their gap at the build, |ra − rb| − `contact` (positions in
-    /// storage order, as given to [`VerletList::rebuild`]), in [`GAP_BINS`] bins of width
-    /// `skin / GAP_BINS`, in row order within a bin; a touching pair goes to bin 0 whatever
-    /// its gap. A pair whose gap exceeds the sum of its two beads' displacements since the
-    /// build cannot touch, so when no two beads have moved more than D in all, only the
-    /// pairs before [`VerletList::may_touch`]`(D)` need a distance test, and a pair once
-    /// tested stays tested until the next build (D only grows). Where the pairs are
-    /// numbered does not change any result: each pair's work is its own.
-    pub fn sort_by_gap(&mut self, x: &[f64], y: &[f64], z: &[f64], contact: f64, skin: f64) {
+    /// storage order, as given to [`VerletList::rebuild`]), within each block of pairs
+    /// `blocks[b]..blocks[b + 1]` (bounds in the row order of [`VerletList::rebuild`]): into
+    /// [`GAP_BINS`] bins of width `skin / GAP_BINS`, in row order within a bin; a touching
+    /// pair goes to bin 0 whatever its gap. A pair whose gap exceeds the sum of its two
+    /// beads' displacements since the build cannot touch, so when no two beads have moved
+    /// more than D in all, only the leading bins of each block that D reaches need a
+    /// distance test ([`VerletList::bins_within`], [`VerletList::checked_bounds`]), and a
+    /// pair once tested stays tested until the next build (D only grows). Where the pairs
+    /// are numbered does not change any result: each pair's work is its own. Sorting
+    /// within blocks keeps each block's pairs among the rows it had, so the pair pass's
+    /// threads keep to their parts of the bead arrays.
+    pub fn sort_by_gap(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        z: &[f64],
+        contact: f64,
+        skin: f64,
+        blocks: Vec<usize>,
+    ) {
         let width = skin / GAP_BINS as f64;
         let bin: Vec<u8> = self
             .pairs
@@ -314,24 +330,27 @@ impl VerletList {
                 }
             })
             .collect();
-        let mut end = [0usize; GAP_BINS];
-        for &k in &bin {
-            end[k as usize] += 1;
+        // Stable counting sort within each block: new[c] for each old pair number c.
+        let mut new = vec![0u32; bin.len()];
+        let mut bin_end = Vec::with_capacity(blocks.len().saturating_sub(1));
+        for w in blocks.windows(2) {
+            let mut end = [0usize; GAP_BINS];
+            for &k in &bin[w[0]..w[1]] {
+                end[k as usize] += 1;
+            }
+            end[0] += w[0];
+            for k in 1..GAP_BINS {
+                end[k] += end[k - 1];
+            }
+            let mut next: [usize; GAP_BINS] =
+                std::array::from_fn(|k| if k == 0 { w[0] } else { end[k - 1] });
+            for c in w[0]..w[1] {
+                let k = bin[c] as usize;
+                new[c] = next[k] as u32;
+                next[k] += 1;
+            }
+            bin_end.push(end);
         }
-        for k in 1..GAP_BINS {
-            end[k] += end[k - 1];
-        }
-        // Stable counting sort: new[c] for each old pair number c.
-        let mut next: [usize; GAP_BINS] =
-            std::array::from_fn(|k| if k == 0 { 0 } else { end[k - 1] });
-        let new: Vec<u32> = bin
-            .iter()
-            .map(|&k| {
-                let c = next[k as usize];
-                next[k as usize] += 1;
-                c as u32
-            })
-            .collect();
         fn place<T: Copy + Default>(v: &mut Vec<T>, new: &[u32]) {
             let mut out = vec![T::default(); v.len()];
             for (c, &n) in new.iter().enumerate() {
@@ -345,25 +364,38 @@ impl VerletList {
         for m in &mut self.pair {
             *m = new[*m as usize];
         }
-        self.bin_end = end;
+        self.blocks = blocks;
+        self.bin_end = bin_end;
         self.bin_width = width;
     }
 
-    /// The number of leading pairs (after [`VerletList::sort_by_gap`]) that may touch when
-    /// the two beads of any pair have moved at most `moved` (m) in all since the build:
-    /// those of every bin whose lower gap bound is not above `moved`, with a margin of
-    /// 10⁻⁶ of a bin, far above the rounding of the gaps and of `moved`. Every pair before
-    /// the list is sorted (or when `moved` is NaN).
-    pub fn may_touch(&self, moved: f64) -> usize {
+    /// The number of leading bins of each block (after [`VerletList::sort_by_gap`]) that
+    /// may hold a touching pair when the two beads of any pair have moved at most `moved`
+    /// (m) in all since the build: every bin whose lower gap bound is not above `moved`,
+    /// with a margin of 10⁻⁶ of a bin, far above the rounding of the gaps and of `moved`.
+    /// All of them before the list is sorted, or when `moved` is NaN.
+    pub fn bins_within(&self, moved: f64) -> usize {
         if self.bin_width <= 0.0 || moved.is_nan() {
-            return self.pairs.len();
+            return GAP_BINS;
         }
         let reach = moved + 1e-6 * self.bin_width;
-        let bins = (0..GAP_BINS)
-            .take_while(|&k| k as f64 * self.bin_width <= reach)
-            .count();
         // Bin 0 always counts (k = 0 is not above a reach ≥ 0).
-        self.bin_end[bins.saturating_sub(1)]
+        (0..GAP_BINS)
+            .take_while(|&k| k as f64 * self.bin_width <= reach)
+            .count()
+            .max(1)
+    }
+
+    /// The pairs to test when the leading `bins` bins of each block are: bounds
+    /// `[s0, e0, s1, e1, …]`, block b's tested pairs being `pairs[sb..eb]` (s0 = 0, and
+    /// `pairs[eb..sb+1]` are not tested).
+    pub fn checked_bounds(&self, bins: usize) -> Vec<usize> {
+        let k = bins.clamp(1, GAP_BINS) - 1;
+        self.blocks
+            .iter()
+            .zip(&self.bin_end)
+            .flat_map(|(&s, end)| [s, end[k]])
+            .collect()
     }
 }
 
@@ -414,8 +446,13 @@ mod tests {
         ((x[b] - x[a]).powi(2) + (y[b] - y[a]).powi(2) + (z[b] - z[a]).powi(2)).sqrt() - 1e-3
     }
 
+    /// Three blocks of unequal sizes.
+    fn blocks(pairs: usize) -> Vec<usize> {
+        vec![0, pairs / 5, pairs / 2, pairs]
+    }
+
     #[test]
-    fn pairs_sorted_by_gap_keep_their_entries_and_history_and_lie_in_their_bins() {
+    fn pairs_sorted_by_gap_keep_their_entries_history_and_block_and_lie_in_their_bins() {
         let (x, y, z, mut list) = random_list(3000);
         // Mark every 7th pair touching, with a history that names it.
         for (c, &[a, b]) in list.pairs.iter().enumerate() {
@@ -424,10 +461,16 @@ mod tests {
                 list.touching[c] = true;
             }
         }
-        let before: std::collections::BTreeSet<[u32; 2]> = list.pairs.iter().copied().collect();
-        list.sort_by_gap(&x, &y, &z, 1e-3, 0.4e-3);
-        let after: std::collections::BTreeSet<[u32; 2]> = list.pairs.iter().copied().collect();
-        assert_eq!(before, after);
+        let bounds = blocks(list.pairs.len());
+        let block_sets = |l: &VerletList| -> Vec<std::collections::BTreeSet<[u32; 2]>> {
+            bounds
+                .windows(2)
+                .map(|w| l.pairs[w[0]..w[1]].iter().copied().collect())
+                .collect()
+        };
+        let before = block_sets(&list);
+        list.sort_by_gap(&x, &y, &z, 1e-3, 0.4e-3, bounds.clone());
+        assert_eq!(before, block_sets(&list), "a pair left its block");
         assert!(list.pairs.len() > 1000, "{} pairs", list.pairs.len());
         // Every entry (i, j) names the pair of i and j.
         for i in 0..x.len() {
@@ -438,36 +481,44 @@ mod tests {
             }
         }
         let w = 0.4e-3 / GAP_BINS as f64;
-        let mut lo = 0;
-        let mut bins_used = 0;
-        for (k, &end) in list.bin_end.iter().enumerate() {
-            bins_used += usize::from(end > lo);
-            for c in lo..end {
-                let [a, b] = list.pairs[c];
-                if list.touching[c] {
-                    assert_eq!(k, 0, "a touching pair outside bin 0");
-                    assert_eq!(list.hist[c], [a as f64, b as f64, 1.0], "history moved");
-                } else {
-                    assert_eq!(list.hist[c], [0.0; 3]);
-                    let g = gap(&x, &y, &z, [a, b]);
-                    let (glo, ghi) = (k as f64 * w, (k + 1) as f64 * w);
-                    assert!(
-                        (g < 0.0 && k == 0) || (g >= glo && (g < ghi || k == GAP_BINS - 1)),
-                        "pair {c} gap {g} in bin {k}"
-                    );
+        for (blk, end) in list.bin_end.iter().enumerate() {
+            let mut lo = bounds[blk];
+            let mut bins_used = 0;
+            for (k, &e) in end.iter().enumerate() {
+                bins_used += usize::from(e > lo);
+                for c in lo..e {
+                    let [a, b] = list.pairs[c];
+                    if list.touching[c] {
+                        assert_eq!(k, 0, "a touching pair outside bin 0");
+                        assert_eq!(list.hist[c], [a as f64, b as f64, 1.0], "history moved");
+                    } else {
+                        assert_eq!(list.hist[c], [0.0; 3]);
+                        let g = gap(&x, &y, &z, [a, b]);
+                        let (glo, ghi) = (k as f64 * w, (k + 1) as f64 * w);
+                        assert!(
+                            (g < 0.0 && k == 0) || (g >= glo && (g < ghi || k == GAP_BINS - 1)),
+                            "pair {c} gap {g} in bin {k}"
+                        );
+                    }
                 }
+                lo = e;
             }
-            lo = end;
+            assert_eq!(lo, bounds[blk + 1]);
+            assert_eq!(bins_used, GAP_BINS, "every bin holds pairs here");
         }
-        assert_eq!(lo, list.pairs.len());
-        assert_eq!(bins_used, GAP_BINS, "every bin holds pairs here");
     }
 
     #[test]
-    fn may_touch_covers_every_pair_whose_gap_is_within_the_displacement() {
+    fn the_checked_pairs_include_every_pair_whose_gap_is_within_the_displacement() {
         let (x, y, z, mut list) = random_list(3000);
-        assert_eq!(list.may_touch(0.0), list.pairs.len(), "unsorted: all");
-        list.sort_by_gap(&x, &y, &z, 1e-3, 0.4e-3);
+        let all = vec![0, list.pairs.len()];
+        assert_eq!(
+            list.checked_bounds(list.bins_within(0.0)),
+            all,
+            "unsorted: all"
+        );
+        let bounds = blocks(list.pairs.len());
+        list.sort_by_gap(&x, &y, &z, 1e-3, 0.4e-3, bounds.clone());
         let mut prev = 0;
         for moved in [
             0.0,
@@ -479,22 +530,27 @@ mod tests {
             0.39e-3,
             0.4e-3,
         ] {
-            let m = list.may_touch(moved);
-            assert!(m >= prev, "may_touch grows with the displacement");
-            prev = m;
+            let bins = list.bins_within(moved);
+            assert!(bins >= prev, "the checked bins grow with the displacement");
+            prev = bins;
+            let checked = list.checked_bounds(bins);
+            assert_eq!(checked.len(), 2 * (bounds.len() - 1));
+            let tested = |c: usize| checked.chunks(2).any(|r| r[0] <= c && c < r[1]);
+            let mut count = 0;
             for (c, &p) in list.pairs.iter().enumerate() {
+                count += usize::from(tested(c));
                 if gap(&x, &y, &z, p) <= moved {
                     assert!(
-                        c < m,
+                        tested(c),
                         "moved {moved}: pair {c} of gap within it is left out"
                     );
                 }
             }
             assert!(
-                m < list.pairs.len() || moved >= 0.35e-3,
-                "moved {moved}: all {m}"
+                count < list.pairs.len() || moved >= 0.35e-3,
+                "moved {moved}: all"
             );
         }
-        assert_eq!(list.may_touch(f64::NAN), list.pairs.len());
+        assert_eq!(list.bins_within(f64::NAN), GAP_BINS);
     }
 }

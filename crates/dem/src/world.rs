@@ -101,11 +101,11 @@ pub struct World {
     /// builds), 0 otherwise.
     near_fixed: Vec<u8>,
     blocks: Vec<usize>,
-    /// The block bounds of the pair pass in [`VerletList::pairs`]: blocks of equal
-    /// numbers of the `checked` leading pairs (a pair's work does not depend on which
-    /// block holds it).
+    /// The pairs that the pair pass tests, [`VerletList::checked_bounds`] of `checked`:
+    /// block b's are `up_blocks[2b]..up_blocks[2b + 1]`.
     up_blocks: Vec<usize>,
-    /// The leading pairs that the pair pass tests ([`VerletList::may_touch`] of `moved`).
+    /// The leading gap bins of each block that the pair pass tests
+    /// ([`VerletList::bins_within`] of `moved`).
     checked: usize,
     /// The largest sum of the two largest displacements since the last list build (m):
     /// no pair's two beads have moved more in all.
@@ -458,9 +458,6 @@ impl World {
         self.grid.renumber_in_cell_order();
         let [x, y, z] = &self.list_pos;
         self.list.rebuild(&self.grid, x, y, z, &self.id, cutoff);
-        self.list.sort_by_gap(x, y, z, 2.0 * self.k.r, self.k.skin);
-        self.moved = 0.0;
-        self.checked = usize::MAX;
         for i in 0..n {
             self.x_ref[i] = self.pos3[i];
         }
@@ -500,6 +497,20 @@ impl World {
         }
         blocks.push(n);
         self.blocks = blocks;
+        // The pair pass has blocks of its own, of equal numbers of pairs (a pair's work
+        // does not depend on which block holds it), each sorted by gap.
+        let pairs = self.list.pairs.len();
+        let [x, y, z] = &self.list_pos;
+        self.list.sort_by_gap(
+            x,
+            y,
+            z,
+            2.0 * self.k.r,
+            self.k.skin,
+            (0..=nb).map(|b| pairs * b / nb).collect(),
+        );
+        self.moved = 0.0;
+        self.checked = usize::MAX;
         self.rebuilds += 1;
     }
 
@@ -546,11 +557,10 @@ impl World {
     /// as given when `initial`), v(t + δt/2) and the look-ahead x(t + δt).
     fn force_pass(&mut self, initial: bool, store_vel: bool) -> Result<(), StepError> {
         let walls = self.wall_state(self.time());
-        // Only the pairs that may touch, in blocks of equal numbers of pairs.
-        let checked = self.list.may_touch(self.moved);
+        // Only the pairs that may touch: the leading gap bins of each block.
+        let checked = self.list.bins_within(self.moved);
         if checked != self.checked {
-            let nb = self.blocks.len().saturating_sub(1).max(1);
-            self.up_blocks = (0..=nb).map(|b| checked * b / nb).collect();
+            self.up_blocks = self.list.checked_bounds(checked);
             self.checked = checked;
         }
         let bounds = &self.blocks;
@@ -581,6 +591,8 @@ impl World {
             .zip(split_by(&mut self.list.pair_out, pair_bounds))
             .zip(split_by(&mut self.list.touching, pair_bounds))
             .enumerate()
+            // Slices 2b are block b's tested pairs, slices 2b + 1 the untested ones.
+            .filter(|(bi, _)| bi % 2 == 0)
             .map(|(bi, ((hist, pair_out), touching))| PairBlock {
                 first: pair_bounds[bi],
                 hist,
