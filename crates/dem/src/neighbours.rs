@@ -104,6 +104,13 @@ impl CellGrid {
     /// Calls `f(j)` for every binned bead in the 27 cells around point `p`.
     #[inline(always)]
     pub fn for_each_near(&self, p: [f64; 3], mut f: impl FnMut(u32)) {
+        self.for_each_run_near(p, |run| run.iter().for_each(|&j| f(j)));
+    }
+
+    /// Calls `f(run)` for each of the (up to) 9 runs of binned beads that make up the 27
+    /// cells around point `p` (cells along x are adjacent in the bins).
+    #[inline(always)]
+    pub fn for_each_run_near(&self, p: [f64; 3], mut f: impl FnMut(&[u32])) {
         let c = self.cell_of(p);
         let lo = |a: usize| c[a].saturating_sub(1);
         let hi = |a: usize| (c[a] + 1).min(self.dims[a] - 1);
@@ -112,9 +119,7 @@ impl CellGrid {
                 let row = self.index([0, cy, cz]);
                 let s = self.cell_start[row + lo(0)] as usize;
                 let e = self.cell_start[row + hi(0) + 1] as usize;
-                for &j in &self.items[s..e] {
-                    f(j);
-                }
+                f(&self.items[s..e]);
             }
         }
     }
@@ -189,40 +194,49 @@ impl VerletList {
         let c2 = cutoff * cutoff;
         // Rows in parallel, in fixed chunks of beads (each row is sorted, so the list
         // does not depend on the chunking or the thread count), then concatenated.
-        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(ROW_CHUNK))
+        // Each entry is first the key id(j) · 2³² + j, so that a row sorts by id with
+        // plain integer comparisons. Candidates are appended without a branch (the key is
+        // written, the length grows by the test's outcome): about one candidate in six
+        // is within the cutoff, a branch its predictor misses often.
+        let chunks: Vec<(Vec<u64>, Vec<u32>)> = (0..n.div_ceil(ROW_CHUNK))
             .into_par_iter()
             .map(|c| {
-                let mut js: Vec<u32> = Vec::new();
+                let mut keys: Vec<u64> = Vec::new();
                 let mut ends = Vec::with_capacity(ROW_CHUNK);
                 for i in c * ROW_CHUNK..n.min((c + 1) * ROW_CHUNK) {
                     let (xi, yi, zi) = (x[i], y[i], z[i]);
-                    let row0 = js.len();
-                    grid.for_each_near([xi, yi, zi], |j| {
-                        let j = j as usize;
-                        if j != i {
-                            let dx = x[j] - xi;
-                            let dy = y[j] - yi;
-                            let dz = z[j] - zi;
-                            if dx * dx + dy * dy + dz * dz < c2 {
-                                js.push(j as u32);
-                            }
+                    let row0 = keys.len();
+                    grid.for_each_run_near([xi, yi, zi], |run| {
+                        let mut len = keys.len();
+                        keys.resize(len + run.len(), 0);
+                        for &j in run {
+                            let ju = j as usize;
+                            let dx = x[ju] - xi;
+                            let dy = y[ju] - yi;
+                            let dz = z[ju] - zi;
+                            let keep = (dx * dx + dy * dy + dz * dz < c2) & (ju != i);
+                            keys[len] = (u64::from(id[ju]) << 32) | u64::from(j);
+                            len += usize::from(keep);
                         }
+                        keys.truncate(len);
                     });
-                    js[row0..].sort_unstable_by_key(|&j| id[j as usize]);
-                    ends.push(js.len() as u32);
+                    keys[row0..].sort_unstable();
+                    ends.push(keys.len() as u32);
                 }
-                (js, ends)
+                (keys, ends)
             })
             .collect();
+        let total: usize = chunks.iter().map(|c| c.0.len()).sum();
         let mut start = Vec::with_capacity(n + 1);
-        let mut js: Vec<u32> = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
+        let mut js: Vec<u32> = Vec::with_capacity(total);
+        let mut jid: Vec<u32> = Vec::with_capacity(total);
         start.push(0u32);
-        for (cj, ends) in &chunks {
+        for (keys, ends) in &chunks {
             let base = js.len() as u32;
-            js.extend_from_slice(cj);
+            js.extend(keys.iter().map(|&k| k as u32));
+            jid.extend(keys.iter().map(|&k| (k >> 32) as u32));
             start.extend(ends.iter().map(|&e| base + e));
         }
-        let jid: Vec<u32> = js.iter().map(|&j| id[j as usize]).collect();
         // The pairs, numbered in row order of their body a; then each entry (j, i) of
         // the other body b takes the number of its entry (i, j).
         let upper: Vec<u32> = (0..n)
