@@ -201,14 +201,18 @@ impl VerletList {
         let chunks: Vec<(Vec<u64>, Vec<u32>)> = (0..n.div_ceil(ROW_CHUNK))
             .into_par_iter()
             .map(|c| {
+                // `keys[..len]` are the chunk's entries; the buffer only grows (a resize
+                // per run would clear the run's slots first).
                 let mut keys: Vec<u64> = Vec::new();
+                let mut len = 0usize;
                 let mut ends = Vec::with_capacity(ROW_CHUNK);
                 for i in c * ROW_CHUNK..n.min((c + 1) * ROW_CHUNK) {
                     let (xi, yi, zi) = (x[i], y[i], z[i]);
-                    let row0 = keys.len();
+                    let row0 = len;
                     grid.for_each_run_near([xi, yi, zi], |run| {
-                        let mut len = keys.len();
-                        keys.resize(len + run.len(), 0);
+                        if keys.len() < len + run.len() {
+                            keys.resize((len + run.len()).max(2 * keys.len()), 0);
+                        }
                         for &j in run {
                             let ju = j as usize;
                             let dx = x[ju] - xi;
@@ -218,11 +222,11 @@ impl VerletList {
                             keys[len] = (u64::from(id[ju]) << 32) | u64::from(j);
                             len += usize::from(keep);
                         }
-                        keys.truncate(len);
                     });
-                    keys[row0..].sort_unstable();
-                    ends.push(keys.len() as u32);
+                    keys[row0..len].sort_unstable();
+                    ends.push(len as u32);
                 }
+                keys.truncate(len);
                 (keys, ends)
             })
             .collect();
