@@ -61,46 +61,50 @@ fn simulate_dump_round_trips_through_analyze_to_identical_criteria() {
     assert_eq!(live["frames"].as_array().unwrap().len(), 2 * 12);
     assert_eq!(live["profile"].as_array().unwrap().len(), 12);
 
-    let analyzed_json = dir.path().join("analyzed.json");
     let dt = live["dt"].as_f64().unwrap();
-    let status = granclust()
-        .arg("analyze")
-        .arg(&dump)
-        .args([
-            "--amplitude-mm",
-            "2",
-            "--phase-pi",
-            "0.5",
-            "--frames-per-period",
-            "12",
-            "--transient-periods",
-            "1",
-            "--timestep",
-            &format!("{dt:e}"),
-        ])
-        .arg("--out")
-        .arg(&analyzed_json)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let analyzed = read_json(&analyzed_json);
-    // The dump carries full-precision positions and TIMESTEP × δt is the frame's
-    // time, so the criteria must agree to round-off.
-    for key in [
-        "delta_min",
-        "delta_min_phase",
-        "delta_min_fixed",
-        "phi_caged",
-        "phi_caged_phase",
-    ] {
-        let (a, b) = (live[key].as_f64().unwrap(), analyzed[key].as_f64().unwrap());
-        assert!(
-            (a - b).abs() <= 1e-12 * (1.0 + a.abs()),
-            "{key}: live {a} vs analyze {b}"
-        );
+    // Once with the time step given, once with the frames' `ITEM: TIME`, which the dump
+    // carries so that `analyze` needs no --timestep.
+    let timestep = ["--timestep".to_string(), format!("{dt:e}")];
+    for (run, extra) in [("timestep", &timestep[..]), ("item-time", &[][..])] {
+        let analyzed_json = dir.path().join(format!("analyzed-{run}.json"));
+        let status = granclust()
+            .arg("analyze")
+            .arg(&dump)
+            .args([
+                "--amplitude-mm",
+                "2",
+                "--phase-pi",
+                "0.5",
+                "--frames-per-period",
+                "12",
+                "--transient-periods",
+                "1",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(&analyzed_json)
+            .status()
+            .unwrap();
+        assert!(status.success(), "{run}");
+        let analyzed = read_json(&analyzed_json);
+        // The dump carries full-precision positions and TIMESTEP × δt (= TIME) is the
+        // frame's time, so the criteria must agree to round-off.
+        for key in [
+            "delta_min",
+            "delta_min_phase",
+            "delta_min_fixed",
+            "phi_caged",
+            "phi_caged_phase",
+        ] {
+            let (a, b) = (live[key].as_f64().unwrap(), analyzed[key].as_f64().unwrap());
+            assert!(
+                (a - b).abs() <= 1e-12 * (1.0 + a.abs()),
+                "{run}: {key}: live {a} vs analyze {b}"
+            );
+        }
+        assert_eq!(live["state_ks"], analyzed["state_ks"], "{run}");
+        assert_eq!(live["state_caging"], analyzed["state_caging"], "{run}");
     }
-    assert_eq!(live["state_ks"], analyzed["state_ks"]);
-    assert_eq!(live["state_caging"], analyzed["state_caging"]);
 }
 
 #[test]

@@ -2,11 +2,14 @@
 
 use std::io::Write;
 
-/// Writes one frame: `ITEM: TIMESTEP`, `ITEM: NUMBER OF ATOMS`, `ITEM: BOX BOUNDS ff ff ff`
-/// (x between the pistons, y, z between the fixed walls), `ITEM: ATOMS id type x y z vx
-/// vy vz radius`; SI units, f64 in shortest round-trip form, ids 1-based, type 1.
+/// Writes one frame: `ITEM: TIME` (the simulated time, s, as LAMMPS writes it with
+/// `dump_modify time yes`, so that readers need not be told δt), `ITEM: TIMESTEP`, `ITEM: NUMBER
+/// OF ATOMS`, `ITEM: BOX BOUNDS ff ff ff` (x between the pistons, y, z between the fixed walls),
+/// `ITEM: ATOMS id type x y z vx vy vz radius`; SI units, f64 in shortest round-trip form, ids
+/// 1-based, type 1.
 pub fn write_frame(
     w: &mut impl Write,
+    time: f64,
     timestep: u64,
     walls: [f64; 6],
     pos: [&[f64]; 3],
@@ -18,7 +21,7 @@ pub fn write_frame(
     use std::fmt::Write as _;
     let _ = writeln!(
         out,
-        "ITEM: TIMESTEP\n{timestep}\nITEM: NUMBER OF ATOMS\n{n}"
+        "ITEM: TIME\n{time:e}\nITEM: TIMESTEP\n{timestep}\nITEM: NUMBER OF ATOMS\n{n}"
     );
     let _ = writeln!(
         out,

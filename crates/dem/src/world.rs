@@ -853,12 +853,13 @@ impl World {
         out
     }
 
-    /// Writes one frame as LAMMPS text dump (`ITEM: TIMESTEP`, `NUMBER OF ATOMS`,
+    /// Writes one frame as LAMMPS text dump (`ITEM: TIME`, `ITEM: TIMESTEP`, `NUMBER OF ATOMS`,
     /// `BOX BOUNDS ff ff ff` = the walls at time(), `ATOMS id type x y z vx vy vz radius`),
     /// SI units, shortest round-trip precision; ids are 1-based, type 1.
     pub fn write_lammps_dump(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
         crate::dump::write_frame(
             w,
+            self.time(),
             self.step,
             self.walls(),
             [&self.pos[0], &self.pos[1], &self.pos[2]],

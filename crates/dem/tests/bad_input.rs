@@ -139,6 +139,10 @@ fn dump_has_the_lammps_items() {
     w.write_lammps_dump(&mut buf).expect("writes");
     let t = String::from_utf8(buf).expect("utf8");
     let lines: Vec<&str> = t.lines().collect();
+    // ITEM: TIME first, as LAMMPS writes it with `dump_modify time yes`.
+    assert_eq!(lines[0], "ITEM: TIME");
+    assert_eq!(lines[1].parse::<f64>().expect("time"), w.time());
+    let lines = &lines[2..];
     assert_eq!(lines[0], "ITEM: TIMESTEP");
     assert_eq!(lines[2], "ITEM: NUMBER OF ATOMS");
     assert_eq!(lines[3], "5");
