@@ -67,7 +67,6 @@ impl Progress for Bar {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let table = Table::read_csv(&args.dataset).map_err(ml_error)?;
-    eprintln!("dataset {}: {}", args.dataset.display(), table.coverage());
     let criteria = if args.criteria.is_empty() {
         table.criteria()
     } else {
@@ -101,6 +100,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let outcome = run_study(&table, &config, &Bar(bar.clone())).map_err(ml_error)?;
     bar.finish_and_clear();
+    eprintln!(
+        "dataset {}: {}",
+        args.dataset.display(),
+        outcome.results.dataset.coverage
+    );
     let md = tables::markdown(&outcome.results);
     println!("{md}");
     std::fs::create_dir_all(&args.out)

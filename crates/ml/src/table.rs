@@ -34,6 +34,12 @@ const PHASE_MATCH_TOL: f64 = 1e-6;
 /// Resolution of the key that groups replicated rows of the same point (in the inputs' units).
 const POINT_KEY_RESOLUTION: f64 = 1e-6;
 
+/// An input value as the integer key that groups equal points ([`Table::points`],
+/// [`Table::coverage`]).
+fn point_key(v: f64) -> i64 {
+    (v / POINT_KEY_RESOLUTION).round() as i64
+}
+
 /// Which header the table was read with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -275,7 +281,7 @@ impl Table {
         let mut index: HashMap<[i64; 3], usize> = HashMap::new();
         let mut groups: Vec<Vec<usize>> = Vec::new();
         for &r in rows {
-            let key = self.x[r].map(|v| (v / POINT_KEY_RESOLUTION).round() as i64);
+            let key = self.x[r].map(point_key);
             let g = *index.entry(key).or_insert_with(|| {
                 groups.push(Vec::new());
                 groups.len() - 1
@@ -305,11 +311,7 @@ impl Table {
         let all: Vec<usize> = (0..self.len()).collect();
         let mut axes = [0usize; 3];
         for (k, axis) in axes.iter_mut().enumerate() {
-            let mut v: Vec<i64> = self
-                .x
-                .iter()
-                .map(|x| (x[k] / POINT_KEY_RESOLUTION).round() as i64)
-                .collect();
+            let mut v: Vec<i64> = self.x.iter().map(|x| point_key(x[k])).collect();
             v.sort_unstable();
             v.dedup();
             *axis = v.len();
