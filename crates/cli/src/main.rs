@@ -50,6 +50,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    if let Err(message) = check_cpu() {
+        eprintln!("error: {message}");
+        return ExitCode::from(2);
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(err) => {
@@ -72,6 +76,32 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// The workspace builds for x86-64-v3 (`.cargo/config.toml`): on a CPU without its
+/// features, say so and how to rebuild, instead of dying on an illegal instruction. Checked
+/// only when the build enabled them (a baseline build runs anywhere).
+fn check_cpu() -> Result<(), String> {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        let have = std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("bmi1")
+            && std::arch::is_x86_feature_detected!("bmi2")
+            && std::arch::is_x86_feature_detected!("lzcnt")
+            && std::arch::is_x86_feature_detected!("movbe")
+            && std::arch::is_x86_feature_detected!("f16c");
+        if !have {
+            return Err(
+                "this granclust was built for x86-64-v3 CPUs (AVX2, FMA, BMI2), which \
+                 this CPU is not; rebuild it for this CPU with \
+                 `RUSTFLAGS=\"-C target-cpu=native\" cargo build --release` (the results are \
+                 the same bit for bit)"
+                    .to_string(),
+            );
+        }
+    }
+    Ok(())
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
