@@ -50,8 +50,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    if let Err(message) = check_cpu() {
-        eprintln!("error: {message}");
+    if !cpu_supported() {
+        // Only precompiled std code from here on: the message is a static string, so that
+        // nothing of this path uses the instructions the CPU lacks.
+        eprintln!("error: {CPU_UNSUPPORTED}");
         return ExitCode::from(2);
     }
     let cli = match Cli::try_parse() {
@@ -78,30 +80,39 @@ fn main() -> ExitCode {
     }
 }
 
+/// What a CPU without x86-64-v3 is told.
+const CPU_UNSUPPORTED: &str = "this granclust was built for x86-64-v3 CPUs (AVX2, FMA, BMI2), \
+    which this CPU is not; rebuild it for this CPU with \
+    `RUSTFLAGS=\"-C target-cpu=native\" cargo build --release` (the results are the same bit \
+    for bit)";
+
 /// The workspace builds for x86-64-v3 (`.cargo/config.toml`): on a CPU without its
 /// features, say so and how to rebuild, instead of dying on an illegal instruction. Checked
-/// only when the build enabled them (a baseline build runs anywhere).
-fn check_cpu() -> Result<(), String> {
+/// only when the build enabled them (a baseline build runs anywhere), by CPUID itself:
+/// `is_x86_feature_detected!` answers true for any feature the build enabled.
+fn cpu_supported() -> bool {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
-        let have = std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
-            && std::arch::is_x86_feature_detected!("bmi1")
-            && std::arch::is_x86_feature_detected!("bmi2")
-            && std::arch::is_x86_feature_detected!("lzcnt")
-            && std::arch::is_x86_feature_detected!("movbe")
-            && std::arch::is_x86_feature_detected!("f16c");
-        if !have {
-            return Err(
-                "this granclust was built for x86-64-v3 CPUs (AVX2, FMA, BMI2), which \
-                 this CPU is not; rebuild it for this CPU with \
-                 `RUSTFLAGS=\"-C target-cpu=native\" cargo build --release` (the results are \
-                 the same bit for bit)"
-                    .to_string(),
-            );
-        }
+        use std::arch::x86_64::{__cpuid, __cpuid_count};
+        let bit = |r: u32, b: u32| r >> b & 1 == 1;
+        let l1 = __cpuid(1);
+        let l7 = __cpuid_count(7, 0);
+        let ext = __cpuid(0x8000_0001);
+        // OSXSAVE: the OS saves the extended registers (any kernel since 2009 does;
+        // reading XCR0 for the AVX state itself needs `unsafe`, which the workspace
+        // denies).
+        bit(l1.ecx, 27)
+                && bit(l1.ecx, 28) // AVX
+                && bit(l1.ecx, 12) // FMA
+                && bit(l1.ecx, 22) // MOVBE
+                && bit(l1.ecx, 29) // F16C
+                && bit(l7.ebx, 5) // AVX2
+                && bit(l7.ebx, 3) // BMI1
+                && bit(l7.ebx, 8) // BMI2
+                && bit(ext.ecx, 5) // LZCNT
     }
-    Ok(())
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    true
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
