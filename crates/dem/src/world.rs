@@ -1142,7 +1142,7 @@ impl ForceCtx<'_> {
         // deepest wall overlap. Written twice by a macro (a closure was not inlined): for
         // a free bead `f` is the loop-invariant gravity alone, which the compiler folds.
         macro_rules! integrate {
-            ($l:expr, $f:expr, $max_wall:expr) => {{
+            ($l:expr, $f:expr, $max_wall:expr, $spin_check:expr) => {{
                 let (l, f, max_wall): (usize, [f64; 6], f64) = ($l, $f, $max_wall);
                 let p = pos3[l];
                 let h = &half[l];
@@ -1174,8 +1174,13 @@ impl ForceCtx<'_> {
                 // ω(t + δt/2) non-finite. `s` is d2 when the spin is finite and NaN when
                 // not (∞·0 and NaN·0 are NaN; d2 ≥ 0, so d2 + (±0) = d2), and one test of
                 // it passes most beads: those that move less than the block's second
-                // largest and are finite (a NaN fails `<=`).
-                let s = d2 + (hn[3] + hn[4] + hn[5]) * 0.0;
+                // largest and are finite (a NaN fails `<=`). Without `$spin_check` the
+                // spin is known finite and `s` is d2 (8 instructions less per bead).
+                let s = if $spin_check {
+                    d2 + (hn[3] + hn[4] + hn[5]) * 0.0
+                } else {
+                    d2
+                };
                 if !(s <= max_disp2[1]) || max_wall > k.max_overlap {
                     if d2 > max_disp2[1] || d2.is_nan() {
                         // A NaN counts as +∞ in `top_two`.
@@ -1209,8 +1214,12 @@ impl ForceCtx<'_> {
                         | ((p[2] - centre[2]).abs() > reach[2])));
             let contact = in_contact[l].load(Ordering::Relaxed);
             if !contact && !near_wall && b.wall_touch[l] == 0 {
-                // A free bead: no pair, no wall now or at the last step.
-                integrate!(l, g6, f64::NEG_INFINITY);
+                // A free bead: no pair, no wall now or at the last step. Its torque is
+                // zero, so ω(t + δt/2) = ω(t − δt/2) + hw·0 is finite when that was, and
+                // that was checked: at the step that last gave this bead a torque, or at
+                // the first evaluation (`INITIAL`, from the given state) where the spin is
+                // checked for every bead.
+                integrate!(l, g6, f64::NEG_INFINITY, INITIAL);
                 continue;
             }
             let mut f = g6;
@@ -1278,7 +1287,7 @@ impl ForceCtx<'_> {
                 }
             }
             b.wall_touch[l] = touch;
-            integrate!(l, f, max_wall);
+            integrate!(l, f, max_wall, true);
         }
         BlockOut { max_disp2, error }
     }
