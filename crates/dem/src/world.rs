@@ -1101,6 +1101,89 @@ impl ForceCtx<'_> {
         error
     }
 
+    /// The force and torque on bead i (storage index) at `p`, a bead with touching pairs
+    /// (`contact`) or near a wall (`near_wall`) or touching one at the last step: `g6`
+    /// plus its pairs (in row order) and walls; and the deepest wall overlap. Updates the
+    /// bead's wall histories and touch bits.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn bead_forces(
+        &self,
+        i: usize,
+        p: [f64; 3],
+        contact: bool,
+        near_wall: bool,
+        g6: [f64; 6],
+        wall_hist: &mut [[f64; 3]; 6],
+        wall_touch: &mut u8,
+    ) -> ([f64; 6], f64) {
+        let k = &self.k;
+        let w = &self.walls;
+        let mut f = g6;
+        // A bead without touching pairs adds nothing: skip its row.
+        if contact {
+            let (s, u, e) = (
+                self.start[i] as usize,
+                self.upper[i] as usize,
+                self.start[i + 1] as usize,
+            );
+            // Row order (sorted by j): the lower neighbours' pairs, seen from body b…
+            for q in s..u {
+                let m = self.pair[q] as usize;
+                if self.touching[m] {
+                    let po = &self.pair_out[m];
+                    for c in 0..3 {
+                        f[c] -= po[c];
+                        f[3 + c] += po[3 + c];
+                    }
+                }
+            }
+            // …then the upper ones, from body a.
+            for q in u..e {
+                let m = self.pair[q] as usize;
+                if self.touching[m] {
+                    let po = &self.pair_out[m];
+                    for c in 0..3 {
+                        f[c] += po[c];
+                        f[3 + c] += po[3 + c];
+                    }
+                }
+            }
+        }
+        // The six walls: lo walls (even index) push +axis, hi walls push −axis.
+        let mut max_wall = f64::NEG_INFINITY;
+        let mut touch = 0u8;
+        if near_wall {
+            for wi in 0..6usize {
+                let axis = wi / 2;
+                let dist = if wi.is_multiple_of(2) {
+                    p[axis] - w.pos[wi]
+                } else {
+                    w.pos[wi] - p[axis]
+                };
+                if dist < k.r {
+                    touch |= 1 << wi;
+                    let (fw, tw, delta) = self.wall_contact(i, wi, dist, &mut wall_hist[wi]);
+                    for c in 0..3 {
+                        f[c] += fw[c];
+                        f[3 + c] += tw[c];
+                    }
+                    max_wall = max_wall.max(delta);
+                }
+            }
+        }
+        let gone = *wall_touch & !touch;
+        if gone != 0 {
+            for wi in 0..6usize {
+                if gone & (1 << wi) != 0 {
+                    wall_hist[wi] = [0.0; 3];
+                }
+            }
+        }
+        *wall_touch = touch;
+        (f, max_wall)
+    }
+
     /// The bead pass over one block; `INITIAL`: keep the given v(t) (the first force
     /// evaluation); `STORE_VEL`: write v(t) (constants, so that the loop has no test of
     /// them).
@@ -1222,71 +1305,21 @@ impl ForceCtx<'_> {
                 integrate!(l, g6, f64::NEG_INFINITY, INITIAL);
                 continue;
             }
-            let mut f = g6;
-            // A bead without touching pairs adds nothing: skip its row. The flag is
-            // cleared here for the next pair pass (bead i belongs to this block only).
+            // A bead in contact or near a wall: its forces out of line, so that the
+            // free beads' loop keeps more of its values in registers (callgrind: 3.4 %
+            // fewer instructions in the gas, 1 % in the clustered state, than inline).
             if contact {
                 in_contact[l].store(false, Ordering::Relaxed);
-                let (s, u, e) = (
-                    self.start[i] as usize,
-                    self.upper[i] as usize,
-                    self.start[i + 1] as usize,
-                );
-                // Row order (sorted by j): the lower neighbours' pairs, seen from body b…
-                for q in s..u {
-                    let m = self.pair[q] as usize;
-                    if self.touching[m] {
-                        let po = &self.pair_out[m];
-                        for c in 0..3 {
-                            f[c] -= po[c];
-                            f[3 + c] += po[3 + c];
-                        }
-                    }
-                }
-                // …then the upper ones, from body a.
-                for q in u..e {
-                    let m = self.pair[q] as usize;
-                    if self.touching[m] {
-                        let po = &self.pair_out[m];
-                        for c in 0..3 {
-                            f[c] += po[c];
-                            f[3 + c] += po[3 + c];
-                        }
-                    }
-                }
             }
-            // The six walls: lo walls (even index) push +axis, hi walls push −axis.
-            let mut max_wall = f64::NEG_INFINITY;
-            let mut touch = 0u8;
-            if near_wall {
-                for wi in 0..6usize {
-                    let axis = wi / 2;
-                    let dist = if wi.is_multiple_of(2) {
-                        p[axis] - w.pos[wi]
-                    } else {
-                        w.pos[wi] - p[axis]
-                    };
-                    if dist < k.r {
-                        touch |= 1 << wi;
-                        let (fw, tw, delta) =
-                            self.wall_contact(i, wi, dist, &mut b.wall_hist[l][wi]);
-                        for c in 0..3 {
-                            f[c] += fw[c];
-                            f[3 + c] += tw[c];
-                        }
-                        max_wall = max_wall.max(delta);
-                    }
-                }
-            }
-            let gone = b.wall_touch[l] & !touch;
-            if gone != 0 {
-                for wi in 0..6usize {
-                    if gone & (1 << wi) != 0 {
-                        b.wall_hist[l][wi] = [0.0; 3];
-                    }
-                }
-            }
-            b.wall_touch[l] = touch;
+            let (f, max_wall) = self.bead_forces(
+                i,
+                p,
+                contact,
+                near_wall,
+                g6,
+                &mut b.wall_hist[l],
+                &mut b.wall_touch[l],
+            );
             integrate!(l, f, max_wall, true);
         }
         BlockOut { max_disp2, error }
