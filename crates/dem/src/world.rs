@@ -916,11 +916,7 @@ impl ForceCtx<'_> {
         } else {
             (j, i)
         };
-        let (pa, pb) = (&self.pos3[a], &self.pos3[b]);
-        let dx = pb[0] - pa[0];
-        let dy = pb[1] - pa[1];
-        let dz = pb[2] - pa[2];
-        let r2 = dx * dx + dy * dy + dz * dz;
+        let (dv, r2) = self.separation(a, b);
         let d = 2.0 * k.r;
         if r2 >= d * d {
             if *xi != [0.0; 3] {
@@ -928,7 +924,7 @@ impl ForceCtx<'_> {
             }
             return None;
         }
-        Some(self.pair_contact(i, a, b, [dx, dy, dz], r2, xi))
+        Some(self.pair_contact(i, a, b, dv, r2, xi))
     }
 
     #[inline(never)]
@@ -1068,11 +1064,7 @@ impl ForceCtx<'_> {
         for (l, &[i, j]) in pairs.iter().enumerate() {
             // Here id(i) < id(j), so i is body a (as in `pair`).
             let (i, j) = (i as usize, j as usize);
-            let [xi, yi, zi] = self.pos3[i];
-            let pj = &self.pos3[j];
-            let dv = [pj[0] - xi, pj[1] - yi, pj[2] - zi];
-            let r2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
-            if r2 >= d2 {
+            if self.separation(i, j).1 >= d2 {
                 // Contact closed (or never opened): delete its history.
                 if b.touching[l] {
                     b.hist[l] = [0.0; 3];
@@ -1080,25 +1072,52 @@ impl ForceCtx<'_> {
                 }
                 continue;
             }
-            let (f, t, delta) = self.pair_contact(i, i, j, dv, r2, &mut b.hist[l]);
-            b.pair_out[l] = [f[0], f[1], f[2], t[0], t[1], t[2]];
+            // Out of line: a few pairs in a hundred touch, and the loop keeps more of
+            // its values in registers without this code (callgrind: 3.8 % fewer
+            // instructions in the clustered state, 1.6 % in the gas, than inline).
+            let e = self.touching_pair(i, j, &mut b.hist[l], &mut b.pair_out[l]);
             b.touching[l] = true;
-            // Relaxed: the join between the two passes orders these stores.
-            self.in_contact[i].store(true, Ordering::Relaxed);
-            self.in_contact[j].store(true, Ordering::Relaxed);
-            if delta > self.k.max_overlap && error.is_none() {
-                error = Some(StepError::Overlap {
-                    step: self.step,
-                    particle: self.id[i] as usize,
-                    other: format!("particle {}", self.id[j]),
-                    overlap: delta,
-                    limit: self.k.max_overlap,
-                    fraction: self.k.max_overlap_fraction,
-                    impact_speed: self.k.limit_speed_pp,
-                });
+            if error.is_none() {
+                error = e;
             }
         }
         error
+    }
+
+    /// The vector from bead i to bead j and its squared length.
+    #[inline(always)]
+    fn separation(&self, i: usize, j: usize) -> ([f64; 3], f64) {
+        let [xi, yi, zi] = self.pos3[i];
+        let pj = &self.pos3[j];
+        let dv = [pj[0] - xi, pj[1] - yi, pj[2] - zi];
+        (dv, dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2])
+    }
+
+    /// The touching pair (i, j), id(i) < id(j): its force on i and the torques into
+    /// `out`, both beads flagged in contact; an overlap above the limit is returned.
+    #[inline(never)]
+    fn touching_pair(
+        &self,
+        i: usize,
+        j: usize,
+        hist: &mut [f64; 3],
+        out: &mut [f64; 6],
+    ) -> Option<StepError> {
+        let (dv, r2) = self.separation(i, j);
+        let (f, t, delta) = self.pair_contact(i, i, j, dv, r2, hist);
+        *out = [f[0], f[1], f[2], t[0], t[1], t[2]];
+        // Relaxed: the join between the two passes orders these stores.
+        self.in_contact[i].store(true, Ordering::Relaxed);
+        self.in_contact[j].store(true, Ordering::Relaxed);
+        (delta > self.k.max_overlap).then(|| StepError::Overlap {
+            step: self.step,
+            particle: self.id[i] as usize,
+            other: format!("particle {}", self.id[j]),
+            overlap: delta,
+            limit: self.k.max_overlap,
+            fraction: self.k.max_overlap_fraction,
+            impact_speed: self.k.limit_speed_pp,
+        })
     }
 
     /// The force and torque on bead i (storage index) at `p`, a bead with touching pairs
