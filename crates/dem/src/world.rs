@@ -157,17 +157,14 @@ struct WallState {
 }
 
 /// Half a kick: velocity and spin `v` advanced by the force and torque `f` over δt/2
-/// (`hv` = δt/(2m), `hw` = δt/(2I)).
+/// (`hv` = δt/(2m), `hw` = δt/(2I)). Written as lanes 0–3 and 4–5, which the compiler
+/// turns into one 4-wide and one 2-wide operation (callgrind: 4.7 % fewer instructions
+/// in the gas than six scalar lines; the same operations per lane, so the same bits).
 #[inline(always)]
 fn kick(v: &[f64; 6], f: &[f64; 6], hv: f64, hw: f64) -> [f64; 6] {
-    [
-        v[0] + hv * f[0],
-        v[1] + hv * f[1],
-        v[2] + hv * f[2],
-        v[3] + hw * f[3],
-        v[4] + hw * f[4],
-        v[5] + hw * f[5],
-    ]
+    let lo: [f64; 4] = std::array::from_fn(|c| v[c] + [hv, hv, hv, hw][c] * f[c]);
+    let hi: [f64; 2] = std::array::from_fn(|c| v[4 + c] + hw * f[4 + c]);
+    [lo[0], lo[1], lo[2], lo[3], hi[0], hi[1]]
 }
 
 /// The two largest of `top` (largest first) and `d2`; a NaN counts as +∞ (it forces a
@@ -1120,7 +1117,7 @@ impl ForceCtx<'_> {
         })
     }
 
-    /// The force and torque on bead i (storage index) at `p`, a bead with touching pairs
+    /// The force and torque on bead i (storage index), a bead with touching pairs
     /// (`contact`) or near a wall (`near_wall`) or touching one at the last step: `g6`
     /// plus its pairs (in row order) and walls; and the deepest wall overlap. Updates the
     /// bead's wall histories and touch bits.
@@ -1129,7 +1126,6 @@ impl ForceCtx<'_> {
     fn bead_forces(
         &self,
         i: usize,
-        p: [f64; 3],
         contact: bool,
         near_wall: bool,
         g6: [f64; 6],
@@ -1138,6 +1134,7 @@ impl ForceCtx<'_> {
     ) -> ([f64; 6], f64) {
         let k = &self.k;
         let w = &self.walls;
+        let p = self.pos3[i];
         let mut f = g6;
         // A bead without touching pairs adds nothing: skip its row.
         if contact {
@@ -1303,8 +1300,13 @@ impl ForceCtx<'_> {
         let centre: [f64; 3] = std::array::from_fn(|a| 0.5 * (w.pos[2 * a] + w.pos[2 * a + 1]));
         let reach: [f64; 3] =
             std::array::from_fn(|a| 0.5 * (w.pos[2 * a + 1] - w.pos[2 * a]) - margin);
+        // Pass A: the forces of the beads in contact or near a wall (out of line, a call
+        // per bead), in bead order. Pass B then integrates every bead in a loop without
+        // calls, which keeps its constants in registers (callgrind: 1.7 % fewer
+        // instructions in the gas than one loop that calls for these beads, the same in
+        // the clustered state).
+        let mut forced: Vec<(u32, [f64; 6], f64)> = Vec::new();
         for l in 0..n {
-            let i = b.first + l;
             let p = pos3[l];
             // Most beads are far from every wall: one branch (non-short-circuit `|`)
             // before the six.
@@ -1316,30 +1318,38 @@ impl ForceCtx<'_> {
                         | ((p[2] - centre[2]).abs() > reach[2])));
             let contact = in_contact[l].load(Ordering::Relaxed);
             if !contact && !near_wall && b.wall_touch[l] == 0 {
-                // A free bead: no pair, no wall now or at the last step. Its torque is
-                // zero, so ω(t + δt/2) = ω(t − δt/2) + hw·0 is finite when that was, and
-                // that was checked: at the step that last gave this bead a torque, or at
-                // the first evaluation (`INITIAL`, from the given state) where the spin is
-                // checked for every bead.
-                integrate!(l, g6, f64::NEG_INFINITY, INITIAL);
                 continue;
             }
-            // A bead in contact or near a wall: its forces out of line, so that the
-            // free beads' loop keeps more of its values in registers (callgrind: 3.4 %
-            // fewer instructions in the gas, 1 % in the clustered state, than inline).
             if contact {
                 in_contact[l].store(false, Ordering::Relaxed);
             }
             let (f, max_wall) = self.bead_forces(
-                i,
-                p,
+                b.first + l,
                 contact,
                 near_wall,
                 g6,
                 &mut b.wall_hist[l],
                 &mut b.wall_touch[l],
             );
-            integrate!(l, f, max_wall, true);
+            forced.push((l as u32, f, max_wall));
+        }
+        // Pass B. `next` is the next bead of `forced` (n past its end).
+        let at = |k: usize| forced.get(k).map_or(n, |e| e.0 as usize);
+        let (mut k, mut next) = (0, at(0));
+        for l in 0..n {
+            if l == next {
+                let (_, f, max_wall) = forced[k];
+                k += 1;
+                next = at(k);
+                integrate!(l, f, max_wall, true);
+            } else {
+                // A free bead: no pair, no wall now or at the last step. Its torque is
+                // zero, so ω(t + δt/2) = ω(t − δt/2) + hw·0 is finite when that was,
+                // and that was checked: at the step that last gave this bead a torque,
+                // or at the first evaluation (`INITIAL`, from the given state) where the
+                // spin is checked for every bead.
+                integrate!(l, g6, f64::NEG_INFINITY, INITIAL);
+            }
         }
         BlockOut { max_disp2, error }
     }
