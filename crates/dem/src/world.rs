@@ -28,9 +28,12 @@ use crate::neighbours::{CellGrid, VerletList};
 pub const MAX_OVERLAP_FRACTION: f64 = crate::config::DEFAULT_MAX_OVERLAP_FRACTION;
 /// Moment of inertia of a solid sphere, I = (2/5) m R².
 pub const SPHERE_INERTIA_FACTOR: f64 = 0.4;
-/// Blocks of beads per worker thread in the parallel loops (4 measured ~10 % faster than
-/// 2 at N = 5643 on 2 cores: finer blocks even out the uneven cost of contact-rich beads).
-const BLOCKS_PER_THREAD: usize = 4;
+/// Blocks of beads per worker thread in the parallel loops. One block per thread keeps
+/// each thread on the same part of the arrays at every step (its own cache), and it was
+/// the fastest at N = 5643 on 2 cores (`cluster_profile`, THREADS=2, five interleaved
+/// runs): 1.17× (clustered state) and 1.05× (gas) the throughput of 4 blocks per thread,
+/// 1.01× and 1.04× that of 2.
+const BLOCKS_PER_THREAD: usize = 1;
 
 /// Names of the six walls, in the order of [`World::walls`].
 pub const WALL_NAMES: [&str; 6] = [
