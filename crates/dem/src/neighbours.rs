@@ -44,12 +44,11 @@ impl CellGrid {
 
     #[inline(always)]
     fn coord(&self, a: usize, v: f64) -> usize {
-        let c = ((v - self.lo[a]) * self.inv_h[a]).floor();
-        if c.is_nan() || c < 0.0 {
-            0
-        } else {
-            (c as usize).min(self.dims[a] - 1)
-        }
+        // The cell is floor(t) clamped to the grid (a NaN in cell 0). Truncation gives
+        // the same: it equals floor(t) for t ≥ 0, and any t < 0 lands in cell 0 either
+        // way (`as` saturates, and turns a NaN into 0), at a third of the instructions.
+        let t = (v - self.lo[a]) * self.inv_h[a];
+        (t as i64).clamp(0, self.dims[a] as i64 - 1) as usize
     }
 
     #[inline(always)]
@@ -173,6 +172,18 @@ pub struct VerletList {
     pub bin_width: f64,
 }
 
+/// `s` cut at the ascending `bounds` (first 0, last `s.len()`): the slices
+/// `s[bounds[k]..bounds[k + 1]]`, for parallel loops over disjoint parts.
+pub(crate) fn split_by<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
+    for w in bounds.windows(2) {
+        let (h, t) = std::mem::take(&mut s).split_at_mut(w[1] - w[0]);
+        out.push(h);
+        s = t;
+    }
+    out
+}
+
 /// Gap bins of [`VerletList::sort_by_gap`].
 pub const GAP_BINS: usize = 8;
 
@@ -241,57 +252,80 @@ impl VerletList {
             jid.extend(keys.iter().map(|&k| (k >> 32) as u32));
             start.extend(ends.iter().map(|&e| base + e));
         }
-        // The pairs, numbered in row order of their body a; then each entry (j, i) of
-        // the other body b takes the number of its entry (i, j).
+        // The pairs, numbered in row order of their body a: row i's upper entries are
+        // pairs base[i].. (a prefix sum). Each entry (j, i) of the other body b takes the
+        // number of its entry (i, j), found in row j; and a pair that stays in the list
+        // keeps its history, found in the upper part of its body a's old row (matched by
+        // the b's id). All three fill disjoint ranges per row, so chunks of rows run in
+        // parallel (the outcome does not depend on the chunking).
         let upper: Vec<u32> = (0..n)
+            .into_par_iter()
             .map(|i| {
                 let (s, e) = (start[i] as usize, start[i + 1] as usize);
                 (s + jid[s..e].partition_point(|&g| g < id[i])) as u32
             })
             .collect();
+        let mut base = Vec::with_capacity(n + 1);
+        base.push(0u32);
+        for i in 0..n {
+            base.push(base[i] + start[i + 1] - upper[i]);
+        }
+        let n_pairs = base[n] as usize;
         let mut pair = vec![u32::MAX; js.len()];
-        let mut pairs = Vec::with_capacity(js.len() / 2);
-        for i in 0..n {
-            for q in upper[i] as usize..start[i + 1] as usize {
-                pair[q] = pairs.len() as u32;
-                pairs.push([i as u32, js[q]]);
-            }
+        let mut pairs = vec![[0u32; 2]; n_pairs];
+        let mut hist = vec![[0.0; 3]; n_pairs];
+        // The previous row of each bead, by id (when there is a previous list).
+        let carry = self.start.len() == n + 1 && self.owner.len() == n;
+        let mut old_row = vec![0u32; if carry { n } else { 0 }];
+        for (r, &g) in self.owner.iter().enumerate().filter(|_| carry) {
+            old_row[g as usize] = r as u32;
         }
-        for i in 0..n {
-            for q in start[i] as usize..upper[i] as usize {
-                let j = js[q] as usize;
-                let (uj, ej) = (upper[j] as usize, start[j + 1] as usize);
-                if let Ok(p) = jid[uj..ej].binary_search(&id[i]) {
-                    pair[q] = pair[uj + p];
-                }
-            }
-        }
-        let mut hist = vec![[0.0; 3]; pairs.len()];
-        if self.start.len() == n + 1 && self.owner.len() == n {
-            // The previous row of each bead, by id; a pair's history is found in the
-            // upper part of its body a's rows (old and new), matched by the b's id.
-            let mut old_row = vec![0u32; n];
-            for (r, &g) in self.owner.iter().enumerate() {
-                old_row[g as usize] = r as u32;
-            }
-            for i in 0..n {
-                let r = old_row[id[i] as usize] as usize;
-                let (os, oe) = (self.upper[r] as usize, self.start[r + 1] as usize);
-                let (ns, ne) = (upper[i] as usize, start[i + 1] as usize);
-                let (mut a, mut b) = (os, ns);
-                while a < oe && b < ne {
-                    match self.jid[a].cmp(&jid[b]) {
-                        std::cmp::Ordering::Less => a += 1,
-                        std::cmp::Ordering::Greater => b += 1,
-                        std::cmp::Ordering::Equal => {
-                            hist[pair[b] as usize] = self.hist[self.pair[a] as usize];
-                            a += 1;
-                            b += 1;
+        let rows: Vec<usize> = (0..n).step_by(ROW_CHUNK).chain([n]).collect();
+        let entry_bounds: Vec<usize> = rows.iter().map(|&r| start[r] as usize).collect();
+        let pair_bounds: Vec<usize> = rows.iter().map(|&r| base[r] as usize).collect();
+        let parts: Vec<_> = split_by(&mut pair, &entry_bounds)
+            .into_iter()
+            .zip(split_by(&mut pairs, &pair_bounds))
+            .zip(split_by(&mut hist, &pair_bounds))
+            .zip(rows.windows(2))
+            .collect();
+        parts
+            .into_par_iter()
+            .for_each(|(((pair, pairs), hist), r)| {
+                let (e0, p0) = (start[r[0]] as usize, base[r[0]] as usize);
+                for i in r[0]..r[1] {
+                    let (s, u, e) = (start[i] as usize, upper[i] as usize, start[i + 1] as usize);
+                    for q in s..u {
+                        let j = js[q] as usize;
+                        let (uj, ej) = (upper[j] as usize, start[j + 1] as usize);
+                        if let Ok(p) = jid[uj..ej].binary_search(&id[i]) {
+                            pair[q - e0] = base[j] + p as u32;
+                        }
+                    }
+                    let b0 = base[i] as usize;
+                    for q in u..e {
+                        let c = b0 + q - u;
+                        pair[q - e0] = c as u32;
+                        pairs[c - p0] = [i as u32, js[q]];
+                    }
+                    if carry {
+                        let o = old_row[id[i] as usize] as usize;
+                        let (os, oe) = (self.upper[o] as usize, self.start[o + 1] as usize);
+                        let (mut a, mut b) = (os, u);
+                        while a < oe && b < e {
+                            match self.jid[a].cmp(&jid[b]) {
+                                std::cmp::Ordering::Less => a += 1,
+                                std::cmp::Ordering::Greater => b += 1,
+                                std::cmp::Ordering::Equal => {
+                                    hist[b0 + b - u - p0] = self.hist[self.pair[a] as usize];
+                                    a += 1;
+                                    b += 1;
+                                }
+                            }
                         }
                     }
                 }
-            }
-        }
+            });
         self.pair_out = vec![[0.0; 6]; pairs.len()];
         // A carried non-zero history marks a pair that was touching.
         self.touching = hist.iter().map(|h| *h != [0.0; 3]).collect();
@@ -334,7 +368,7 @@ impl VerletList {
         let width = skin / GAP_BINS as f64;
         let bin: Vec<u8> = self
             .pairs
-            .iter()
+            .par_iter()
             .zip(&self.touching)
             .map(|(&[a, b], &touching)| {
                 let (a, b) = (a as usize, b as usize);
@@ -348,40 +382,48 @@ impl VerletList {
                 }
             })
             .collect();
-        // Stable counting sort within each block: new[c] for each old pair number c.
+        // Stable counting sort within each block (the blocks in parallel): new[c] for
+        // each old pair number c.
         let mut new = vec![0u32; bin.len()];
-        let mut bin_end = Vec::with_capacity(blocks.len().saturating_sub(1));
-        for w in blocks.windows(2) {
-            let mut end = [0usize; GAP_BINS];
-            for &k in &bin[w[0]..w[1]] {
-                end[k as usize] += 1;
-            }
-            end[0] += w[0];
-            for k in 1..GAP_BINS {
-                end[k] += end[k - 1];
-            }
-            let mut next: [usize; GAP_BINS] =
-                std::array::from_fn(|k| if k == 0 { w[0] } else { end[k - 1] });
-            for c in w[0]..w[1] {
-                let k = bin[c] as usize;
-                new[c] = next[k] as u32;
-                next[k] += 1;
-            }
-            bin_end.push(end);
-        }
-        fn place<T: Copy + Default>(v: &mut Vec<T>, new: &[u32]) {
+        let bin_end: Vec<[usize; GAP_BINS]> = split_by(&mut new, &blocks)
+            .into_par_iter()
+            .zip(blocks.par_windows(2))
+            .map(|(new, w)| {
+                let mut end = [0usize; GAP_BINS];
+                for &k in &bin[w[0]..w[1]] {
+                    end[k as usize] += 1;
+                }
+                end[0] += w[0];
+                for k in 1..GAP_BINS {
+                    end[k] += end[k - 1];
+                }
+                let mut next: [usize; GAP_BINS] =
+                    std::array::from_fn(|k| if k == 0 { w[0] } else { end[k - 1] });
+                for (c, n) in (w[0]..w[1]).zip(new.iter_mut()) {
+                    let k = bin[c] as usize;
+                    *n = next[k] as u32;
+                    next[k] += 1;
+                }
+                end
+            })
+            .collect();
+        // Each block's pairs stay in the block: the moves run in parallel by block.
+        fn place<T: Copy + Default + Send + Sync>(v: &mut Vec<T>, new: &[u32], blocks: &[usize]) {
             let mut out = vec![T::default(); v.len()];
-            for (c, &n) in new.iter().enumerate() {
-                out[n as usize] = v[c];
-            }
+            split_by(&mut out, blocks)
+                .into_par_iter()
+                .zip(blocks.par_windows(2))
+                .for_each(|(out, w)| {
+                    for c in w[0]..w[1] {
+                        out[new[c] as usize - w[0]] = v[c];
+                    }
+                });
             *v = out;
         }
-        place(&mut self.pairs, &new);
-        place(&mut self.hist, &new);
-        place(&mut self.touching, &new);
-        for m in &mut self.pair {
-            *m = new[*m as usize];
-        }
+        place(&mut self.pairs, &new, &blocks);
+        place(&mut self.hist, &new, &blocks);
+        place(&mut self.touching, &new, &blocks);
+        self.pair.par_iter_mut().for_each(|m| *m = new[*m as usize]);
         self.blocks = blocks;
         self.bin_end = bin_end;
         self.bin_width = width;

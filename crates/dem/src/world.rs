@@ -21,7 +21,7 @@ use crate::config::{SimSetup, piston_positions, piston_velocities};
 use crate::contact::{ContactLaw, PairConstants};
 use crate::error::{ConfigError, StepError};
 use crate::insertion::insert;
-use crate::neighbours::{CellGrid, VerletList};
+use crate::neighbours::{CellGrid, VerletList, split_by};
 
 /// Default largest overlap, as a fraction of d, before a step is declared unstable
 /// (the run's own limit is [`crate::SimConfig::max_overlap_fraction`]).
@@ -191,16 +191,6 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         a[2] * b[0] - a[0] * b[2],
         a[0] * b[1] - a[1] * b[0],
     ]
-}
-
-fn split_by<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Vec<&'a mut [T]> {
-    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
-    for w in bounds.windows(2) {
-        let (h, t) = std::mem::take(&mut s).split_at_mut(w[1] - w[0]);
-        out.push(h);
-        s = t;
-    }
-    out
 }
 
 fn split_each<'a, const K: usize>(
@@ -442,16 +432,20 @@ impl World {
         fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
             *v = order.iter().map(|&o| v[o as usize]).collect();
         }
-        permute(&mut self.pos3, &order);
-        permute(&mut self.pos3_next, &order);
-        permute(&mut self.half, &order);
-        permute(&mut self.half_next, &order);
-        permute(&mut self.wall_hist, &order);
-        permute(&mut self.wall_touch, &order);
-        permute(&mut self.id, &order);
-        for a in self.vel_store.iter_mut().chain(self.list_pos.iter_mut()) {
-            permute(a, &order);
-        }
+        // The arrays are independent: one task each, on the pool.
+        let order = &order;
+        rayon::scope(|sc| {
+            sc.spawn(|_| permute(&mut self.pos3, order));
+            sc.spawn(|_| permute(&mut self.pos3_next, order));
+            sc.spawn(|_| permute(&mut self.half, order));
+            sc.spawn(|_| permute(&mut self.half_next, order));
+            sc.spawn(|_| permute(&mut self.wall_hist, order));
+            sc.spawn(|_| permute(&mut self.wall_touch, order));
+            sc.spawn(|_| permute(&mut self.id, order));
+            for a in self.vel_store.iter_mut().chain(self.list_pos.iter_mut()) {
+                sc.spawn(move |_| permute(a, order));
+            }
+        });
         for (k, &g) in self.id.iter().enumerate() {
             self.slot[g as usize] = k as u32;
         }
