@@ -1298,11 +1298,12 @@ impl ForceCtx<'_> {
         let reach: [f64; 3] =
             std::array::from_fn(|a| 0.5 * (w.pos[2 * a + 1] - w.pos[2 * a]) - margin);
         // Pass A: the forces of the beads in contact or near a wall (out of line, a call
-        // per bead), in bead order. Pass B then integrates every bead in a loop without
-        // calls, which keeps its constants in registers (callgrind: 1.7 % fewer
-        // instructions in the gas than one loop that calls for these beads, the same in
-        // the clustered state).
-        let mut forced: Vec<(u32, [f64; 6], f64)> = Vec::new();
+        // per bead), in bead order. Pass B then integrates every bead. Loops with calls
+        // keep few values in registers, so the calls have a loop of their own: the test
+        // of every bead (bit 0 of `busy`: contact, bit 1: near a wall) and pass B have
+        // none (callgrind: 4.1 % fewer instructions in the gas and 3.5 % in the clustered
+        // state than with the calls inside the test loop).
+        let mut busy: Vec<(u32, u8)> = Vec::new();
         for l in 0..n {
             let p = pos3[l];
             // Most beads are far from every wall: one branch (non-short-circuit `|`)
@@ -1314,22 +1315,28 @@ impl ForceCtx<'_> {
                     && (((p[1] - centre[1]).abs() > reach[1])
                         | ((p[2] - centre[2]).abs() > reach[2])));
             let contact = in_contact[l].load(Ordering::Relaxed);
-            if !contact && !near_wall && b.wall_touch[l] == 0 {
-                continue;
+            if contact || near_wall || b.wall_touch[l] != 0 {
+                busy.push((l as u32, u8::from(contact) | (u8::from(near_wall) << 1)));
             }
-            if contact {
-                in_contact[l].store(false, Ordering::Relaxed);
-            }
-            let (f, max_wall) = self.bead_forces(
-                b.first + l,
-                contact,
-                near_wall,
-                g6,
-                &mut b.wall_hist[l],
-                &mut b.wall_touch[l],
-            );
-            forced.push((l as u32, f, max_wall));
         }
+        let forced: Vec<(u32, [f64; 6], f64)> = busy
+            .into_iter()
+            .map(|(l, bits)| {
+                let (l, contact, near_wall) = (l as usize, bits & 1 != 0, bits & 2 != 0);
+                if contact {
+                    in_contact[l].store(false, Ordering::Relaxed);
+                }
+                let (f, max_wall) = self.bead_forces(
+                    b.first + l,
+                    contact,
+                    near_wall,
+                    g6,
+                    &mut b.wall_hist[l],
+                    &mut b.wall_touch[l],
+                );
+                (l as u32, f, max_wall)
+            })
+            .collect();
         // Pass B. `next` is the next bead of `forced` (n past its end).
         let at = |k: usize| forced.get(k).map_or(n, |e| e.0 as usize);
         let (mut k, mut next) = (0, at(0));
