@@ -35,6 +35,12 @@ pub const SPHERE_INERTIA_FACTOR: f64 = 0.4;
 /// 1.01× and 1.04× that of 2.
 const BLOCKS_PER_THREAD: usize = 1;
 
+/// The storage is renumbered in cell order at every `RENUMBER_EVERY`-th list build. The
+/// renumbering copies about 2 MB at N = 5643; doing it at one build in 16 instead of every
+/// build measured 1.03× (gas) and 1.09× (clustered state) the throughput at 2 threads
+/// (`cluster_profile`, five interleaved runs; 1 in 4: 1.03× and 1.06×).
+const RENUMBER_EVERY: u64 = 16;
+
 /// Names of the six walls, in the order of [`World::walls`].
 pub const WALL_NAMES: [&str; 6] = [
     "left piston",
@@ -414,7 +420,8 @@ impl World {
         }
     }
 
-    /// Bins the beads, renumbers the storage in cell order, and builds the list.
+    /// Bins the beads, renumbers the storage in cell order (at one build in
+    /// [`RENUMBER_EVERY`]), and builds the list.
     fn rebuild(&mut self) {
         let cutoff = 2.0 * self.k.r + self.k.skin;
         let n = self.len();
@@ -428,28 +435,33 @@ impl World {
         // Stored bead k becomes the k-th of the cell order. Inside a step the look-ahead
         // buffers are stale, but between steps (`rebuild_neighbours`) they hold x(t + δt)
         // and v(t + δt/2): they move too. The `in_contact` flags are all clear here.
-        let order = self.grid.cell_order().to_vec();
-        fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            *v = order.iter().map(|&o| v[o as usize]).collect();
-        }
-        // The arrays are independent: one task each, on the pool.
-        let order = &order;
-        rayon::scope(|sc| {
-            sc.spawn(|_| permute(&mut self.pos3, order));
-            sc.spawn(|_| permute(&mut self.pos3_next, order));
-            sc.spawn(|_| permute(&mut self.half, order));
-            sc.spawn(|_| permute(&mut self.half_next, order));
-            sc.spawn(|_| permute(&mut self.wall_hist, order));
-            sc.spawn(|_| permute(&mut self.wall_touch, order));
-            sc.spawn(|_| permute(&mut self.id, order));
-            for a in self.vel_store.iter_mut().chain(self.list_pos.iter_mut()) {
-                sc.spawn(move |_| permute(a, order));
+        // Renumbering moves every per-bead array; a bead moves about a skin between two
+        // builds, so the order stays nearly as local for a few builds (the results do
+        // not depend on the storage order).
+        if self.rebuilds.is_multiple_of(RENUMBER_EVERY) {
+            let order = self.grid.cell_order().to_vec();
+            fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+                *v = order.iter().map(|&o| v[o as usize]).collect();
             }
-        });
-        for (k, &g) in self.id.iter().enumerate() {
-            self.slot[g as usize] = k as u32;
+            // The arrays are independent: one task each, on the pool.
+            let order = &order;
+            rayon::scope(|sc| {
+                sc.spawn(|_| permute(&mut self.pos3, order));
+                sc.spawn(|_| permute(&mut self.pos3_next, order));
+                sc.spawn(|_| permute(&mut self.half, order));
+                sc.spawn(|_| permute(&mut self.half_next, order));
+                sc.spawn(|_| permute(&mut self.wall_hist, order));
+                sc.spawn(|_| permute(&mut self.wall_touch, order));
+                sc.spawn(|_| permute(&mut self.id, order));
+                for a in self.vel_store.iter_mut().chain(self.list_pos.iter_mut()) {
+                    sc.spawn(move |_| permute(a, order));
+                }
+            });
+            for (k, &g) in self.id.iter().enumerate() {
+                self.slot[g as usize] = k as u32;
+            }
+            self.grid.renumber_in_cell_order();
         }
-        self.grid.renumber_in_cell_order();
         let [x, y, z] = &self.list_pos;
         self.list.rebuild(&self.grid, x, y, z, &self.id, cutoff);
         for i in 0..n {
