@@ -8,6 +8,10 @@
 //! distance is its norm and round-off is relative to the cell size. The cell is convex and
 //! contains its bead, so its volume is the sum over faces of the fan tetrahedra from the bead,
 //! `|det(a, b, c)|/6`, without any orientation bookkeeping.
+//!
+//! The volumes are bit for bit those of the first version of this file (5c5077d), whose
+//! volumes the dataset holds: the speed-ups since keep every operation that feeds a volume, in
+//! the same order (`examples/voronoi_bitcheck` compares the two on every bead).
 
 use rayon::prelude::*;
 
@@ -16,36 +20,127 @@ use crate::Frame;
 /// Grid occupancy aimed at: mean beads per grid cell of the neighbour search (voro++ uses ~5).
 const BEADS_PER_GRID_CELL: f64 = 3.0;
 
+/// Vertex coordinates, one array per axis so that the plane test over all vertices, the bulk
+/// of the clipping, runs in SIMD lanes (the same operations, in the same order, on each vertex).
+/// The first `n` entries are the vertices; the arrays only grow, so that a clip writes its
+/// output by index, without the capacity check of a push.
+#[derive(Default)]
+struct Verts {
+    n: usize,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+}
+
+impl Verts {
+    /// Room for `len` vertices.
+    fn reserve(&mut self, len: usize) {
+        if self.x.len() < len {
+            self.x.resize(len, 0.0);
+            self.y.resize(len, 0.0);
+            self.z.resize(len, 0.0);
+        }
+    }
+
+    fn set(&mut self, i: usize, v: [f64; 3]) {
+        self.x[i] = v[0];
+        self.y[i] = v[1];
+        self.z[i] = v[2];
+    }
+
+    fn get(&self, i: usize) -> [f64; 3] {
+        [self.x[i], self.y[i], self.z[i]]
+    }
+}
+
 /// A convex polyhedron: vertices (relative to the bead) and faces as cyclic vertex lists,
-/// stored flat with double buffers reused from cell to cell.
+/// stored flat with double buffers reused from cell to cell. Face f is
+/// `face_verts[face_start[f]..face_start[f + 1]]`; `face_verts` may be longer (as `Verts`).
 #[derive(Default)]
 struct Cell {
-    verts: Vec<[f64; 3]>,
+    verts: Verts,
     face_start: Vec<usize>,
     face_verts: Vec<u32>,
     // Scratch for clipping.
     dist: Vec<f64>,
     map: Vec<u32>,
-    new_verts: Vec<[f64; 3]>,
+    new_verts: Verts,
     new_start: Vec<usize>,
     new_face_verts: Vec<u32>,
     cut_edges: Vec<(u32, u32, u32)>,
     cap: Vec<(u32, u32)>,
-    /// Neighbours of the current shell: (squared distance, relative position).
+    /// Neighbours of the current shell: (squared distance, relative position), in grid order.
     candidates: Vec<(f64, [f64; 3])>,
+    /// Their sort keys: the high bits of the squared distance, then the index in `candidates`.
+    keys: Vec<u64>,
 }
 
 /// Index marking a vertex that the clip removed.
 const GONE: u32 = u32::MAX;
 
+/// Low bits of a candidate's sort key that hold its index (the rest: the high bits of its
+/// squared distance, ≥ 0, whose bit patterns order as the values do).
+const KEY_INDEX: u64 = (1 << 16) - 1;
+
+/// The cut's view of the old and new vertices, as slices (lengths kept in registers).
+struct Rebuild<'a> {
+    dist: &'a [f64],
+    old: [&'a [f64]; 3],
+    new: [&'a mut [f64]; 3],
+    /// New vertices so far.
+    n: usize,
+    cut_edges: &'a mut Vec<(u32, u32, u32)>,
+}
+
+impl Rebuild<'_> {
+    fn get(&self, i: usize) -> [f64; 3] {
+        [self.old[0][i], self.old[1][i], self.old[2][i]]
+    }
+
+    fn push(&mut self, v: [f64; 3]) -> u32 {
+        let [x, y, z] = &mut self.new;
+        (x[self.n], y[self.n], z[self.n]) = (v[0], v[1], v[2]);
+        self.n += 1;
+        self.n as u32 - 1
+    }
+
+    /// Intersection vertex on edge (a inside, b outside), shared between the edge's two faces:
+    /// made at the first of them, found in `cut_edges` at the other.
+    #[inline]
+    fn edge_point(&mut self, a: u32, b: u32) -> u32 {
+        let key = (a.min(b), a.max(b));
+        if let Some(&(_, _, idx)) = self.cut_edges.iter().find(|e| (e.0, e.1) == key) {
+            return idx;
+        }
+        self.new_edge_point(a, b, key)
+    }
+
+    // Out of line: half the calls only find the vertex made by the edge's other face.
+    #[inline(never)]
+    fn new_edge_point(&mut self, a: u32, b: u32, key: (u32, u32)) -> u32 {
+        let (da, db) = (self.dist[a as usize], self.dist[b as usize]);
+        let t = da / (da - db);
+        let (pa, pb) = (self.get(a as usize), self.get(b as usize));
+        let p = [
+            pa[0] + t * (pb[0] - pa[0]),
+            pa[1] + t * (pb[1] - pa[1]),
+            pa[2] + t * (pb[2] - pa[2]),
+        ];
+        let idx = self.push(p);
+        self.cut_edges.push((key.0, key.1, idx));
+        idx
+    }
+}
+
 impl Cell {
     /// The box `[lo, hi]` relative to the bead.
     fn reset(&mut self, lo: [f64; 3], hi: [f64; 3]) {
-        self.verts.clear();
+        self.verts.reserve(8);
         for i in 0..8 {
             let pick = |a: usize| if i >> a & 1 == 0 { lo[a] } else { hi[a] };
-            self.verts.push([pick(0), pick(1), pick(2)]);
+            self.verts.set(i, [pick(0), pick(1), pick(2)]);
         }
+        self.verts.n = 8;
         // Vertex i has bit a set when at hi along axis a. Each face: a cycle of 4 corners.
         const FACES: [[u32; 4]; 6] = [
             [0, 2, 6, 4],
@@ -66,116 +161,160 @@ impl Cell {
 
     /// Largest squared vertex distance from the bead.
     fn max_r2(&self) -> f64 {
-        self.verts
+        let v = &self.verts;
+        v.x[..v.n]
             .iter()
-            .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            .zip(&v.y[..v.n])
+            .zip(&v.z[..v.n])
+            .map(|((x, y), z)| x * x + y * y + z * z)
             .fold(0.0, f64::max)
-    }
-
-    /// Intersection vertex on edge (a inside, b outside), shared between the edge's two faces.
-    fn edge_point(&mut self, a: u32, b: u32) -> u32 {
-        let key = (a.min(b), a.max(b));
-        if let Some(&(_, _, idx)) = self.cut_edges.iter().find(|e| (e.0, e.1) == key) {
-            return idx;
-        }
-        let (da, db) = (self.dist[a as usize], self.dist[b as usize]);
-        let t = da / (da - db);
-        let (pa, pb) = (self.verts[a as usize], self.verts[b as usize]);
-        let p = [
-            pa[0] + t * (pb[0] - pa[0]),
-            pa[1] + t * (pb[1] - pa[1]),
-            pa[2] + t * (pb[2] - pa[2]),
-        ];
-        let idx = self.new_verts.len() as u32;
-        self.new_verts.push(p);
-        self.cut_edges.push((key.0, key.1, idx));
-        idx
     }
 
     /// Keeps the part with `p·v ≤ |p|²/2`: the bisector plane of the bead (origin) and a
     /// neighbour at relative position `p`. A vertex exactly on the plane stays. Returns whether
     /// the plane cut the cell.
+    #[inline]
     fn clip(&mut self, p: [f64; 3]) -> bool {
         let half = 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-        self.dist.clear();
+        let v = &self.verts;
+        let n = v.n;
+        if self.dist.len() < n {
+            self.dist.resize(n, 0.0);
+        }
         let mut any_out = false;
-        for v in &self.verts {
-            let d = v[0] * p[0] + v[1] * p[1] + v[2] * p[2] - half;
-            any_out |= d > 0.0;
-            self.dist.push(d);
+        for (((d, x), y), z) in self.dist[..n]
+            .iter_mut()
+            .zip(&v.x[..n])
+            .zip(&v.y[..n])
+            .zip(&v.z[..n])
+        {
+            *d = x * p[0] + y * p[1] + z * p[2] - half;
+            any_out |= *d > 0.0;
         }
         if !any_out {
             return false;
         }
-        self.new_verts.clear();
-        self.map.clear();
-        for (i, &d) in self.dist.iter().enumerate() {
-            if d > 0.0 {
-                self.map.push(GONE);
-            } else {
-                self.map.push(self.new_verts.len() as u32);
-                self.new_verts.push(self.verts[i]);
+        self.cut();
+        true
+    }
+
+    /// The rebuild of `clip` once the plane cuts (`dist` set). The outputs are written by index
+    /// into buffers sized for the worst case (a new vertex per face slot, at most two output
+    /// slots per input slot and one per cap segment), and the fields are borrowed apart, so
+    /// that the loops keep their lengths in registers.
+    // Out of line: about two clips in three do not cut, and the plane test stays small.
+    #[inline(never)]
+    fn cut(&mut self) {
+        let Cell {
+            verts,
+            face_start,
+            face_verts,
+            dist,
+            map,
+            new_verts,
+            new_start,
+            new_face_verts,
+            cut_edges,
+            cap,
+            ..
+        } = self;
+        let (n, faces) = (verts.n, face_start.len() - 1);
+        let slots = face_start[faces];
+        new_verts.reserve(n + slots);
+        if new_face_verts.len() < 3 * slots {
+            new_face_verts.resize(3 * slots, 0);
+        }
+        cut_edges.clear();
+        let mut r = Rebuild {
+            dist,
+            old: [&verts.x[..n], &verts.y[..n], &verts.z[..n]],
+            new: [&mut new_verts.x, &mut new_verts.y, &mut new_verts.z].map(|v| &mut v[..]),
+            n: 0,
+            cut_edges,
+        };
+        map.clear();
+        map.resize(n, GONE);
+        let [x, y, z] = r.old;
+        for (((m, &d), x), (y, z)) in map.iter_mut().zip(&dist[..n]).zip(x).zip(y.iter().zip(z)) {
+            if d <= 0.0 {
+                *m = r.push([*x, *y, *z]);
             }
         }
-        self.cut_edges.clear();
-        self.cap.clear();
-        self.new_start.clear();
-        self.new_face_verts.clear();
-        for f in 0..self.face_start.len() - 1 {
-            let (s, e) = (self.face_start[f], self.face_start[f + 1]);
-            let start = self.new_face_verts.len();
+        let (map, fs, fv) = (&map[..], &face_start[..], &face_verts[..]);
+        cap.clear();
+        new_start.clear();
+        let out = &mut new_face_verts[..];
+        let mut len = 0;
+        for w in fs.windows(2) {
+            let face = &fv[w[0]..w[1]];
+            let start = len;
+            // Most faces lie wholly inside: renumbered without the transition bookkeeping.
+            if face.iter().all(|&v| map[v as usize] != GONE) {
+                for (o, &v) in out[len..len + face.len()].iter_mut().zip(face) {
+                    *o = map[v as usize];
+                }
+                len += face.len();
+                new_start.push(start);
+                continue;
+            }
             // Transitions in order around the face: each run of removed vertices goes from an
             // exit point to the next entry point (one run for a convex face; round-off on
             // vertices a hair from the plane may split it, and every run is kept).
-            let (first_cap, mut first_is_entry, mut pending) = (self.cap.len(), None, GONE);
-            for k in s..e {
-                let a = self.face_verts[k];
-                let b = self.face_verts[if k + 1 == e { s } else { k + 1 }];
-                let (a_in, b_in) = (self.map[a as usize] != GONE, self.map[b as usize] != GONE);
+            let (first_cap, mut first_is_entry, mut pending) = (cap.len(), None, GONE);
+            let (mut a, mut a_map) = (face[0], map[face[0] as usize]);
+            for k in 0..face.len() {
+                let b = face[if k + 1 == face.len() { 0 } else { k + 1 }];
+                let b_map = map[b as usize];
+                let (a_in, b_in) = (a_map != GONE, b_map != GONE);
                 if a_in {
-                    self.new_face_verts.push(self.map[a as usize]);
+                    out[len] = a_map;
+                    len += 1;
                 }
                 if a_in && !b_in {
-                    pending = self.edge_point(a, b);
-                    self.new_face_verts.push(pending);
+                    pending = r.edge_point(a, b);
+                    out[len] = pending;
+                    len += 1;
                     first_is_entry.get_or_insert(false);
                 } else if !a_in && b_in {
-                    let entry = self.edge_point(b, a);
-                    self.new_face_verts.push(entry);
+                    let entry = r.edge_point(b, a);
+                    out[len] = entry;
+                    len += 1;
                     if pending == GONE {
                         first_is_entry.get_or_insert(true);
                         // Closed by the last exit of the face, after the loop.
-                        self.cap.push((GONE, entry));
+                        cap.push((GONE, entry));
                     } else {
-                        self.cap.push((pending, entry));
+                        cap.push((pending, entry));
                         pending = GONE;
                     }
                 }
+                (a, a_map) = (b, b_map);
             }
             if first_is_entry == Some(true) && pending != GONE {
-                self.cap[first_cap].0 = pending;
+                cap[first_cap].0 = pending;
             }
-            if self.new_face_verts.len() - start >= 3 {
-                self.new_start.push(start);
+            if len - start >= 3 {
+                new_start.push(start);
             } else {
-                self.new_face_verts.truncate(start);
+                len = start;
             }
         }
         // The new face: chain the cut segments into a cycle. Each new vertex ends two segments
         // (one per face of its cut edge); face orientations are not tracked, so the segments
         // are followed as undirected edges.
-        if self.cap.len() >= 3 {
-            let start = self.new_face_verts.len();
-            let (first, mut at) = self.cap[0];
+        if cap.len() >= 3 {
+            let start = len;
+            let (first, mut at) = cap[0];
             let mut used = 0;
-            self.new_face_verts.push(first);
-            for _ in 1..self.cap.len() {
+            out[len] = first;
+            len += 1;
+            for _ in 1..cap.len() {
                 if at == first {
                     break;
                 }
-                self.new_face_verts.push(at);
-                let next = self
-                    .cap
+                out[len] = at;
+                len += 1;
+                let next = cap
                     .iter()
                     .enumerate()
                     .find(|&(k, c)| k != used && (c.0 == at || c.1 == at));
@@ -187,13 +326,13 @@ impl Cell {
                     None => break,
                 }
             }
-            self.new_start.push(start);
+            new_start.push(start);
         }
-        self.new_start.push(self.new_face_verts.len());
-        std::mem::swap(&mut self.verts, &mut self.new_verts);
-        std::mem::swap(&mut self.face_start, &mut self.new_start);
-        std::mem::swap(&mut self.face_verts, &mut self.new_face_verts);
-        true
+        new_start.push(len);
+        new_verts.n = r.n;
+        std::mem::swap(verts, new_verts);
+        std::mem::swap(face_start, new_start);
+        std::mem::swap(face_verts, new_face_verts);
     }
 
     /// Volume: Σ over faces of the fan tetrahedra from the bead (origin), each |det|/6.
@@ -201,10 +340,10 @@ impl Cell {
         let mut six_v = 0.0;
         for f in 0..self.face_start.len() - 1 {
             let (s, e) = (self.face_start[f], self.face_start[f + 1]);
-            let a = self.verts[self.face_verts[s] as usize];
+            let a = self.verts.get(self.face_verts[s] as usize);
             for k in s + 1..e - 1 {
-                let b = self.verts[self.face_verts[k] as usize];
-                let c = self.verts[self.face_verts[k + 1] as usize];
+                let b = self.verts.get(self.face_verts[k] as usize);
+                let c = self.verts.get(self.face_verts[k + 1] as usize);
                 let det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
                     + a[2] * (b[0] * c[1] - b[1] * c[0]);
                 six_v += det.abs();
@@ -221,6 +360,8 @@ struct Grid {
     n: [usize; 3],
     start: Vec<usize>,
     beads: Vec<u32>,
+    /// Centres of `beads`, in the same order (the shell loop reads them in sequence).
+    pos: Vec<[f64; 3]>,
 }
 
 impl Grid {
@@ -241,6 +382,7 @@ impl Grid {
             n,
             start: vec![0; n[0] * n[1] * n[2] + 1],
             beads: vec![0; frame.len()],
+            pos: vec![[0.0; 3]; frame.len()],
         };
         let cells: Vec<usize> = (0..frame.len())
             .map(|i| g.cell_of([frame.x[i], frame.y[i], frame.z[i]]))
@@ -254,6 +396,7 @@ impl Grid {
         let mut fill = g.start.clone();
         for (i, &c) in cells.iter().enumerate() {
             g.beads[fill[c]] = i as u32;
+            g.pos[fill[c]] = [frame.x[i], frame.y[i], frame.z[i]];
             fill[c] += 1;
         }
         g
@@ -306,43 +449,141 @@ pub(crate) fn clipped_volumes(frame: &Frame) -> Vec<f64> {
                 let range = |a: usize| c[a].saturating_sub(s)..=(c[a] + s).min(grid.n[a] - 1);
                 let candidates = &mut cell.candidates;
                 candidates.clear();
+                let mut nearest = f64::INFINITY;
+                // Grid cells (or whole rows and slabs of them) whose box is farther than 2 R_max
+                // are skipped: none of their beads would pass the test below. The box is widened
+                // by 1e-6 of a grid step and the bound by 1e-9, far beyond the round-off of the
+                // bead's cell index and of the distances, so that the candidates are exactly
+                // those of the full scan.
+                let reach = 4.0 * r2 * (1.0 + 1e-9);
+                let gap2 = |a: usize, k: usize| {
+                    let slack = 1e-6 * grid.h[a];
+                    let lo = grid.lo[a] + k as f64 * grid.h[a] - slack;
+                    let hi = grid.lo[a] + (k + 1) as f64 * grid.h[a] + slack;
+                    let gap = (lo - g[a]).max(g[a] - hi).max(0.0);
+                    gap * gap
+                };
                 for ix in range(0) {
+                    let gx = gap2(0, ix);
+                    if gx > reach {
+                        continue;
+                    }
                     for iy in range(1) {
+                        let gy = gx + gap2(1, iy);
+                        if gy > reach {
+                            continue;
+                        }
                         for iz in range(2) {
                             let shell = ix
                                 .abs_diff(c[0])
                                 .max(iy.abs_diff(c[1]))
                                 .max(iz.abs_diff(c[2]));
-                            if shell != s {
+                            if shell != s || gy + gap2(2, iz) > reach {
                                 continue;
                             }
                             let gc = (ix * grid.n[1] + iy) * grid.n[2] + iz;
-                            for &j in &grid.beads[grid.start[gc]..grid.start[gc + 1]] {
-                                let j = j as usize;
-                                if j == i {
+                            let run = grid.start[gc]..grid.start[gc + 1];
+                            for (&j, q) in grid.beads[run.clone()].iter().zip(&grid.pos[run]) {
+                                if j as usize == i {
                                     continue;
                                 }
-                                let q = pos(j);
                                 let p = [q[0] - g[0], q[1] - g[1], q[2] - g[2]];
                                 let d2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
                                 if d2 < 4.0 * r2 {
                                     candidates.push((d2, p));
+                                    nearest = nearest.min(d2);
                                 }
                             }
                         }
                     }
                 }
-                candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-                let candidates = std::mem::take(&mut cell.candidates);
-                for &(d2, p) in &candidates {
-                    if d2 >= 4.0 * r2 {
-                        break;
+                // The clip order is that of `sort_unstable_by` on the squared distances (the order
+                // the volumes of the dataset were computed with), but sorting packed u64 keys is
+                // much cheaper. Both give the same sequence while the squared distances are
+                // distinct, which holds where a key's distance bits differ from the next key's:
+                // where they do not (a tie, or two distances within 2^-36 of each other), the rest
+                // of the shell goes in the order of `sort_unstable_by` itself.
+                //
+                // Most candidates of a shell are too far once the nearest have cut the cell, so
+                // they are sorted in two rounds: those within three times the nearest distance,
+                // then, of the others (all farther), only those still nearer than 2 R_max. Each
+                // one left out is beyond all those kept, where the shell would end anyway.
+                let mut candidates = std::mem::take(&mut cell.candidates);
+                let mut keys = std::mem::take(&mut cell.keys);
+                // Candidates clipped so far: the `done` nearest, in the order of the full sort.
+                let mut done = 0;
+                // The rest in the order of `sort_unstable_by`: at a tie, or with too many
+                // candidates for the index bits of a key.
+                let mut full_sort = candidates.len() > KEY_INDEX as usize + 1;
+                if !full_sort {
+                    keys.clear();
+                    keys.extend(
+                        candidates
+                            .iter()
+                            .enumerate()
+                            .map(|(k, c)| (c.0.to_bits() & !KEY_INDEX) | k as u64),
+                    );
+                    // Round 1: keys[..split], below a key with no index bits, so that every key
+                    // after differs from them in its distance bits.
+                    let near = (9.0 * nearest).to_bits() & !KEY_INDEX;
+                    let mut split = 0;
+                    for k in 0..keys.len() {
+                        if keys[k] < near {
+                            keys.swap(split, k);
+                            split += 1;
+                        }
                     }
-                    if cell.clip(p) {
-                        r2 = cell.max_r2();
+                    let mut from = 0;
+                    'rounds: for round in 0..2 {
+                        if round == 1 {
+                            // With the margin of the grid-cell test above: rounding in a
+                            // cut could raise R_max by an ulp, never by 1e-9 of it.
+                            let keep = 4.0 * r2 * (1.0 + 1e-9);
+                            let mut kept = split;
+                            for k in split..keys.len() {
+                                if candidates[(keys[k] & KEY_INDEX) as usize].0 < keep {
+                                    keys.swap(kept, k);
+                                    kept += 1;
+                                }
+                            }
+                            (from, split) = (split, kept);
+                        }
+                        let round_keys = &mut keys[from..split];
+                        round_keys.sort_unstable();
+                        for (k, &key) in round_keys.iter().enumerate() {
+                            let (d2, p) = candidates[(key & KEY_INDEX) as usize];
+                            if d2 >= 4.0 * r2 {
+                                break 'rounds;
+                            }
+                            if round_keys
+                                .get(k + 1)
+                                .is_some_and(|next| (key ^ next) & !KEY_INDEX == 0)
+                            {
+                                full_sort = true;
+                                break 'rounds;
+                            }
+                            if cell.clip(p) {
+                                r2 = cell.max_r2();
+                            }
+                            done += 1;
+                        }
+                    }
+                }
+                if full_sort {
+                    // The candidates before `done` are the smallest, each alone in its key, so they
+                    // also come first, in the same order, in the full sort.
+                    candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+                    for &(d2, p) in &candidates[done..] {
+                        if d2 >= 4.0 * r2 {
+                            break;
+                        }
+                        if cell.clip(p) {
+                            r2 = cell.max_r2();
+                        }
                     }
                 }
                 cell.candidates = candidates;
+                cell.keys = keys;
             }
             cell.volume()
         })

@@ -2,6 +2,7 @@
 //! (voro++, scipy's Kolmogorov distribution) and analytic cases.
 
 mod caging_fcc;
+mod clipper_bits;
 mod common;
 mod criteria;
 mod dump_roundtrip;
