@@ -138,6 +138,12 @@ pub struct SplitResult {
     pub sizes: [usize; 3],
     /// Fraction of cluster rows in the test set.
     pub test_cluster_fraction: f64,
+    /// The test accuracy of the constant classifier that answers the majority class of
+    /// the training rows (cluster on a tie): the score a classifier must beat to have
+    /// learnt anything. 1.0 when the test rows hold one class only and the training
+    /// rows' majority is that class (then accuracy cannot tell models apart).
+    #[serde(default)]
+    pub baseline_accuracy: f64,
     /// The regressors.
     pub regression: Vec<RegressionResult>,
     /// The classifiers.
@@ -536,16 +542,24 @@ fn run_inner(
         let best_regressor = select_regressor(&regression);
         let best_classifier = select_classifier(&classification);
         fit.best = (best_regressor.clone(), best_classifier.clone());
-        let test_clusters = p
-            .split
-            .test
-            .iter()
-            .filter(|&&r| p.criterion.is_cluster(p.target[r]))
-            .count();
+        let clusters = |rows: &[usize]| {
+            rows.iter()
+                .filter(|&&r| p.criterion.is_cluster(p.target[r]))
+                .count()
+        };
+        let (test_clusters, train_clusters) = (clusters(&p.split.test), clusters(&p.split.train));
+        let majority_cluster = 2 * train_clusters >= p.split.train.len();
+        let test_fraction = test_clusters as f64 / p.split.test.len() as f64;
         let sr = SplitResult {
             split: p.split.kind,
             sizes: [p.split.train.len(), p.split.val.len(), p.split.test.len()],
-            test_cluster_fraction: test_clusters as f64 / p.split.test.len() as f64,
+            test_cluster_fraction: test_fraction,
+            baseline_accuracy: if majority_cluster {
+                test_clusters
+            } else {
+                p.split.test.len() - test_clusters
+            } as f64
+                / p.split.test.len() as f64,
             regression,
             classification,
             best_regressor,

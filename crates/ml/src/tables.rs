@@ -86,6 +86,17 @@ fn split_tables(out: &mut String, c: &CriterionResult, s: &SplitResult) {
             1e3 * r.fit_seconds
         );
     }
+    let one_class = s.test_cluster_fraction == 0.0 || s.test_cluster_fraction == 1.0;
+    let _ = writeln!(
+        out,
+        "\nBaseline: the constant classifier that answers the training rows' majority class scores accuracy {} on these test rows.{}",
+        f(s.baseline_accuracy, 4),
+        if one_class {
+            " **The test rows hold one class only**: accuracy, precision, recall and F1 cannot tell the models apart here, and AUC is undefined."
+        } else {
+            ""
+        }
+    );
     out.push('\n');
     match &s.best_classifier {
         Some(b) => {

@@ -2,6 +2,7 @@
 //! bundle round trip, and bad input.
 
 mod bad_input;
+mod baseline;
 mod bundle;
 mod common;
 mod reference;

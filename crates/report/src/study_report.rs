@@ -300,6 +300,18 @@ fn split_section(
         split.sizes[2],
         fmt(split.test_cluster_fraction, 3)
     ));
+    if split.baseline_accuracy.is_finite() {
+        let one_class = split.test_cluster_fraction == 0.0 || split.test_cluster_fraction == 1.0;
+        s.paragraphs.push(format!(
+            "Baseline: always answering the training rows' majority class scores accuracy {} on the test rows.{}",
+            fmt(split.baseline_accuracy, 3),
+            if one_class {
+                " The test rows hold one class only, so accuracy, precision, recall and F1 cannot tell the classifiers apart here (AUC is undefined)."
+            } else {
+                ""
+            }
+        ));
+    }
     match &criterion.noise_floor {
         Some(nf) => s.paragraphs.push(format!(
             "Noise floor (seed-to-seed scatter of {}): σ = {} from {} replicated points ({} rows): no RMSE below it is meaningful.",

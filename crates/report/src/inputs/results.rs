@@ -128,6 +128,10 @@ pub struct SplitView {
     /// Fraction of cluster rows in the test set.
     #[serde(deserialize_with = "f64_or_nan")]
     pub test_cluster_fraction: f64,
+    /// Test accuracy of the constant classifier answering the training rows' majority
+    /// class (NaN in results written before it existed).
+    #[serde(deserialize_with = "f64_or_nan", default = "nan")]
+    pub baseline_accuracy: f64,
     /// Regressors.
     pub regression: Vec<RegressorView>,
     /// Classifiers.
@@ -273,4 +277,9 @@ impl StudyView {
             )
         })
     }
+}
+
+/// The value of a number missing from an older results file.
+fn nan() -> f64 {
+    f64::NAN
 }
