@@ -142,7 +142,6 @@ pub struct SplitResult {
     /// the training rows (cluster on a tie): the score a classifier must beat to have
     /// learnt anything. 1.0 when the test rows hold one class only and the training
     /// rows' majority is that class (then accuracy cannot tell models apart).
-    #[serde(default)]
     pub baseline_accuracy: f64,
     /// The regressors.
     pub regression: Vec<RegressionResult>,
@@ -548,18 +547,18 @@ fn run_inner(
                 .count()
         };
         let (test_clusters, train_clusters) = (clusters(&p.split.test), clusters(&p.split.train));
-        let majority_cluster = 2 * train_clusters >= p.split.train.len();
-        let test_fraction = test_clusters as f64 / p.split.test.len() as f64;
+        let n_test = p.split.test.len();
+        // The constant classifier's hits: the test rows of the training majority class.
+        let baseline_hits = if 2 * train_clusters >= p.split.train.len() {
+            test_clusters
+        } else {
+            n_test - test_clusters
+        };
         let sr = SplitResult {
             split: p.split.kind,
-            sizes: [p.split.train.len(), p.split.val.len(), p.split.test.len()],
-            test_cluster_fraction: test_fraction,
-            baseline_accuracy: if majority_cluster {
-                test_clusters
-            } else {
-                p.split.test.len() - test_clusters
-            } as f64
-                / p.split.test.len() as f64,
+            sizes: [p.split.train.len(), p.split.val.len(), n_test],
+            test_cluster_fraction: test_clusters as f64 / n_test as f64,
+            baseline_accuracy: baseline_hits as f64 / n_test as f64,
             regression,
             classification,
             best_regressor,
