@@ -201,12 +201,16 @@ pub fn run_point_with(
                     z_hi,
                 },
             };
-            criteria
-                .add_frame(
-                    (period - cfg.transient) as usize,
-                    (k % frames as u64) as usize,
-                    &frame,
-                )
+            // On the engine's pool: a `--threads 1` run (a sweep job, a Slurm task with one
+            // CPU) uses one thread for its criteria too, not one per core of the machine.
+            world
+                .install(|| {
+                    criteria.add_frame(
+                        (period - cfg.transient) as usize,
+                        (k % frames as u64) as usize,
+                        &frame,
+                    )
+                })
                 .map_err(|e| RunError::Failed(format!("frame at t = {} s: {e}", world.time())))?;
             stats.push(FrameStats {
                 time: world.time(),
@@ -230,8 +234,8 @@ pub fn run_point_with(
             .map_err(|e| RunError::Failed(e.to_string()))?;
     }
 
-    let result = criteria
-        .finish()
+    let result = world
+        .install(|| criteria.finish())
         .map_err(|e| RunError::Failed(e.to_string()))?;
     let wall_seconds = started.elapsed().as_secs_f64();
     let steps = world.step_count();

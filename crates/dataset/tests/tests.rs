@@ -1,3 +1,4 @@
-//! Integration tests of granclust-dataset: one binary (modules under `tests/sweep/`).
+//! Integration tests of granclust-dataset: one binary (modules `run.rs` and `tests/sweep/`).
 
+mod run;
 mod sweep;

@@ -541,6 +541,13 @@ impl World {
         out
     }
 
+    /// Runs `f` on the engine's thread pool (the run's `threads`), so that the rayon work
+    /// inside it, such as the live criteria's Voronoi cells, uses those threads and no
+    /// others (rayon's global pool has one thread per core).
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(f)
+    }
+
     /// One step; `store_vel`: also write v(t) (the last step of an `advance`).
     fn step_inner(&mut self, store_vel: bool) -> Result<(), StepError> {
         std::mem::swap(&mut self.pos3, &mut self.pos3_next);
