@@ -124,6 +124,39 @@ impl CellGrid {
     }
 }
 
+impl CellGrid {
+    /// Calls `f(run, own)` for each run of binned beads in the forward half of the 27
+    /// cells around point `p`, the cells (dx, dy, dz) after (0, 0, 0) in the order z, y, x,
+    /// and the cell of `p` itself (`own` true for that run): two cells of the grid are
+    /// each in the other's forward half exactly when they are not the same and adjacent,
+    /// so each pair of beads in adjacent cells is seen from one of them, and a pair in one
+    /// cell from both (the caller keeps one).
+    #[inline(always)]
+    pub fn for_each_forward_run(&self, p: [f64; 3], mut f: impl FnMut(&[u32], bool)) {
+        let c = self.cell_of(p);
+        let lo = |a: usize| c[a].saturating_sub(1);
+        let hi = |a: usize| (c[a] + 1).min(self.dims[a] - 1);
+        let run = |cy: usize, cz: usize, x0: usize, x1: usize| {
+            let row = self.index([0, cy, cz]);
+            let s = self.cell_start[row + x0] as usize;
+            let e = self.cell_start[row + x1 + 1] as usize;
+            &self.items[s..e]
+        };
+        f(run(c[1], c[2], c[0], c[0]), true);
+        if c[0] + 1 < self.dims[0] {
+            f(run(c[1], c[2], c[0] + 1, c[0] + 1), false);
+        }
+        if c[1] + 1 < self.dims[1] {
+            f(run(c[1] + 1, c[2], lo(0), hi(0)), false);
+        }
+        if c[2] + 1 < self.dims[2] {
+            for cy in lo(1)..=hi(1) {
+                f(run(cy, c[2] + 1, lo(0), hi(0)), false);
+            }
+        }
+    }
+}
+
 /// Full Verlet list in compressed rows, and the list of its pairs (each once), which
 /// hold the tangential histories and the pair pass's results.
 ///
@@ -203,55 +236,75 @@ impl VerletList {
     ) {
         let n = x.len();
         let c2 = cutoff * cutoff;
-        // Rows in parallel, in fixed chunks of beads (each row is sorted, so the list
-        // does not depend on the chunking or the thread count), then concatenated.
-        // Each entry is first the key id(j) · 2³² + j, so that a row sorts by id with
-        // plain integer comparisons. Candidates are appended without a branch (the key is
-        // written, the length grows by the test's outcome): about one candidate in six
-        // is within the cutoff, a branch its predictor misses often.
-        let chunks: Vec<(Vec<u64>, Vec<u32>)> = (0..n.div_ceil(ROW_CHUNK))
+        // Each pair once, from a half stencil (the forward cells and the own cell, where
+        // the lower storage index finds it), in parallel in fixed chunks of beads; then
+        // each pair goes into the rows of both beads, and each row is sorted. A row's
+        // entries are the key id(j) · 2³² + j, so that it sorts by id with plain integer
+        // comparisons, and a row's content does not depend on the order it was filled in,
+        // so the list does not depend on the chunking or the thread count. Candidates are
+        // appended without a branch (the pair is written, the length grows by the test's
+        // outcome): about one candidate in six is within the cutoff, a branch its predictor
+        // misses often. The half stencil tests half the candidates of the 27 cells.
+        let chunks: Vec<Vec<[u32; 2]>> = (0..n.div_ceil(ROW_CHUNK))
             .into_par_iter()
             .map(|c| {
-                // `keys[..len]` are the chunk's entries; the buffer only grows (a resize
+                // `found[..len]` are the chunk's pairs; the buffer only grows (a resize
                 // per run would clear the run's slots first).
-                let mut keys: Vec<u64> = Vec::new();
+                let mut found: Vec<[u32; 2]> = Vec::new();
                 let mut len = 0usize;
-                let mut ends = Vec::with_capacity(ROW_CHUNK);
                 for i in c * ROW_CHUNK..n.min((c + 1) * ROW_CHUNK) {
                     let (xi, yi, zi) = (x[i], y[i], z[i]);
-                    let row0 = len;
-                    grid.for_each_run_near([xi, yi, zi], |run| {
-                        if keys.len() < len + run.len() {
-                            keys.resize((len + run.len()).max(2 * keys.len()), 0);
+                    grid.for_each_forward_run([xi, yi, zi], |run, own| {
+                        if found.len() < len + run.len() {
+                            found.resize((len + run.len()).max(2 * found.len()), [0; 2]);
                         }
                         for &j in run {
                             let ju = j as usize;
                             let dx = x[ju] - xi;
                             let dy = y[ju] - yi;
                             let dz = z[ju] - zi;
-                            let keep = (dx * dx + dy * dy + dz * dz < c2) & (ju != i);
-                            keys[len] = (u64::from(id[ju]) << 32) | u64::from(j);
+                            let keep = (dx * dx + dy * dy + dz * dz < c2) & (!own | (ju > i));
+                            found[len] = [i as u32, j];
                             len += usize::from(keep);
                         }
                     });
-                    keys[row0..len].sort_unstable();
-                    ends.push(len as u32);
                 }
-                keys.truncate(len);
-                (keys, ends)
+                found.truncate(len);
+                found
             })
             .collect();
-        let total: usize = chunks.iter().map(|c| c.0.len()).sum();
-        let mut start = Vec::with_capacity(n + 1);
-        let mut js: Vec<u32> = Vec::with_capacity(total);
-        let mut jid: Vec<u32> = Vec::with_capacity(total);
-        start.push(0u32);
-        for (keys, ends) in &chunks {
-            let base = js.len() as u32;
-            js.extend(keys.iter().map(|&k| k as u32));
-            jid.extend(keys.iter().map(|&k| (k >> 32) as u32));
-            start.extend(ends.iter().map(|&e| base + e));
+        let mut start = vec![0u32; n + 1];
+        for &[i, j] in chunks.iter().flatten() {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
         }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let total = start[n] as usize;
+        let mut keys = vec![0u64; total];
+        let mut fill: Vec<u32> = start[..n].to_vec();
+        let key = |b: u32| (u64::from(id[b as usize]) << 32) | u64::from(b);
+        for &[i, j] in chunks.iter().flatten() {
+            let (iu, ju) = (i as usize, j as usize);
+            keys[fill[iu] as usize] = key(j);
+            fill[iu] += 1;
+            keys[fill[ju] as usize] = key(i);
+            fill[ju] += 1;
+        }
+        let rows: Vec<usize> = (0..n).step_by(ROW_CHUNK).chain([n]).collect();
+        let entry_bounds: Vec<usize> = rows.iter().map(|&r| start[r] as usize).collect();
+        split_by(&mut keys, &entry_bounds)
+            .into_par_iter()
+            .zip(rows.par_windows(2))
+            .for_each(|(part, r)| {
+                let e0 = start[r[0]] as usize;
+                for i in r[0]..r[1] {
+                    part[start[i] as usize - e0..start[i + 1] as usize - e0].sort_unstable();
+                }
+            });
+        let js: Vec<u32> = keys.par_iter().map(|&k| k as u32).collect();
+        let jid: Vec<u32> = keys.par_iter().map(|&k| (k >> 32) as u32).collect();
         // The pairs, numbered in row order of their body a: row i's upper entries are
         // pairs base[i].. (a prefix sum). Each entry (j, i) of the other body b takes the
         // number of its entry (i, j), found in row j; and a pair that stays in the list
@@ -280,8 +333,6 @@ impl VerletList {
         for (r, &g) in self.owner.iter().enumerate().filter(|_| carry) {
             old_row[g as usize] = r as u32;
         }
-        let rows: Vec<usize> = (0..n).step_by(ROW_CHUNK).chain([n]).collect();
-        let entry_bounds: Vec<usize> = rows.iter().map(|&r| start[r] as usize).collect();
         let pair_bounds: Vec<usize> = rows.iter().map(|&r| base[r] as usize).collect();
         let parts: Vec<_> = split_by(&mut pair, &entry_bounds)
             .into_iter()
