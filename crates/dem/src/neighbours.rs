@@ -1,9 +1,9 @@
-//! Neighbour search: a uniform cell grid builds (rows in parallel) a full Verlet list (every pair (i, j)
-//! with |ri − rj| < 2R + skin appears in the lists of both i and j, sorted by j).
-//! Each pair is also listed once (`VerletList::pairs`) with its tangential history,
-//! which is carried across rebuilds. The engine rebuilds the list when the two largest
-//! displacements since the last build add up to more than the skin, so no pair closer
-//! than 2R is ever missing.
+//! Neighbour search: a uniform cell grid builds (pairs found in parallel from a half
+//! stencil) a full Verlet list (every pair (i, j) with |ri − rj| < 2R + skin appears in the
+//! lists of both i and j, sorted by j). Each pair is also listed once (`VerletList::pairs`)
+//! with its tangential history, which is carried across rebuilds. The engine rebuilds the
+//! list when the two largest displacements since the last build add up to more than the
+//! skin, so no pair closer than 2R is ever missing.
 
 use rayon::prelude::*;
 
@@ -106,8 +106,18 @@ impl CellGrid {
         self.for_each_run_near(p, |run| run.iter().for_each(|&j| f(j)));
     }
 
+    /// The binned beads of the cells x0..=x1 of grid row (cy, cz), one run (cells along x
+    /// are adjacent in the bins).
+    #[inline(always)]
+    fn run(&self, cy: usize, cz: usize, x0: usize, x1: usize) -> &[u32] {
+        let row = self.index([0, cy, cz]);
+        let s = self.cell_start[row + x0] as usize;
+        let e = self.cell_start[row + x1 + 1] as usize;
+        &self.items[s..e]
+    }
+
     /// Calls `f(run)` for each of the (up to) 9 runs of binned beads that make up the 27
-    /// cells around point `p` (cells along x are adjacent in the bins).
+    /// cells around point `p`.
     #[inline(always)]
     pub fn for_each_run_near(&self, p: [f64; 3], mut f: impl FnMut(&[u32])) {
         let c = self.cell_of(p);
@@ -115,16 +125,11 @@ impl CellGrid {
         let hi = |a: usize| (c[a] + 1).min(self.dims[a] - 1);
         for cz in lo(2)..=hi(2) {
             for cy in lo(1)..=hi(1) {
-                let row = self.index([0, cy, cz]);
-                let s = self.cell_start[row + lo(0)] as usize;
-                let e = self.cell_start[row + hi(0) + 1] as usize;
-                f(&self.items[s..e]);
+                f(self.run(cy, cz, lo(0), hi(0)));
             }
         }
     }
-}
 
-impl CellGrid {
     /// Calls `f(run, own)` for each run of binned beads in the forward half of the 27
     /// cells around point `p`, the cells (dx, dy, dz) after (0, 0, 0) in the order z, y, x,
     /// and the cell of `p` itself (`own` true for that run): two cells of the grid are
@@ -136,22 +141,16 @@ impl CellGrid {
         let c = self.cell_of(p);
         let lo = |a: usize| c[a].saturating_sub(1);
         let hi = |a: usize| (c[a] + 1).min(self.dims[a] - 1);
-        let run = |cy: usize, cz: usize, x0: usize, x1: usize| {
-            let row = self.index([0, cy, cz]);
-            let s = self.cell_start[row + x0] as usize;
-            let e = self.cell_start[row + x1 + 1] as usize;
-            &self.items[s..e]
-        };
-        f(run(c[1], c[2], c[0], c[0]), true);
+        f(self.run(c[1], c[2], c[0], c[0]), true);
         if c[0] + 1 < self.dims[0] {
-            f(run(c[1], c[2], c[0] + 1, c[0] + 1), false);
+            f(self.run(c[1], c[2], c[0] + 1, c[0] + 1), false);
         }
         if c[1] + 1 < self.dims[1] {
-            f(run(c[1] + 1, c[2], lo(0), hi(0)), false);
+            f(self.run(c[1] + 1, c[2], lo(0), hi(0)), false);
         }
         if c[2] + 1 < self.dims[2] {
             for cy in lo(1)..=hi(1) {
-                f(run(cy, c[2] + 1, lo(0), hi(0)), false);
+                f(self.run(cy, c[2] + 1, lo(0), hi(0)), false);
             }
         }
     }
