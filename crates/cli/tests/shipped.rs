@@ -81,3 +81,44 @@ fn predict_loads_the_shipped_bundle_by_default_and_names_its_dataset() {
         );
     }
 }
+
+#[test]
+fn predict_warns_exactly_where_a_criterions_regressor_and_classifier_disagree() {
+    // A grid across the boundaries of both criteria (at N = 3000, A = 4 mm, θ = π the
+    // shipped ks models disagree).
+    let dir = tempfile::tempdir().unwrap();
+    let grid = dir.path().join("grid.csv");
+    let mut csv = String::from("n_particles,amplitude_mm,phase_shift_pi\n");
+    for n in [1834, 2500, 3000, 3700, 5643] {
+        for a in [2.0, 3.0, 4.0, 5.0] {
+            for p in [0.0, 0.5, 1.0] {
+                csv.push_str(&format!("{n},{a},{p}\n"));
+            }
+        }
+    }
+    std::fs::write(&grid, csv).unwrap();
+    let output = crate::succeed(
+        granclust()
+            .env_remove("GRANCLUST_MODELS")
+            .args(["predict", "--json", "--grid"])
+            .arg(&grid),
+    );
+    let answers: Vec<serde_json::Value> = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(answers.len(), 60);
+    for a in &answers {
+        let warnings: Vec<&str> = a["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w.as_str().unwrap())
+            .collect();
+        for c in a["criteria"].as_array().unwrap() {
+            let id = c["criterion"].as_str().unwrap().to_lowercase();
+            let disagree = c["state_from_regressor"] != c["state_from_classifier"];
+            let warned = warnings
+                .iter()
+                .any(|w| w.starts_with(&format!("{id}: the regressor gives")));
+            assert_eq!(warned, disagree, "{id} at {a}");
+        }
+    }
+}

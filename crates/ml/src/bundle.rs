@@ -339,6 +339,30 @@ pub struct Predictor {
     pub parts: Vec<PredictorPart>,
 }
 
+/// The warning for a point where a criterion's regressor and classifier give different
+/// states: the point is near that criterion's boundary, within the models' errors (the
+/// regressor's validation RMSE, when the bundle has it).
+fn disagreement(entry: &CriterionEntry, a: &CriterionAnswer) -> String {
+    let rmse = entry
+        .regressors
+        .iter()
+        .find(|m| m.id == a.regressor)
+        .and_then(|m| m.validation_score)
+        .map(|r| format!("; validation RMSE {r:.5}"))
+        .unwrap_or_default();
+    format!(
+        "{c}: the regressor gives {} ({} = {:+.5}{rmse}) and the classifier {} (P(cluster) = {:.3}): \
+         the point is near the {c} boundary ({}), where neither answer is sure; simulate it to know",
+        a.state_from_regressor,
+        a.target,
+        a.predicted,
+        a.state_from_classifier,
+        a.p_cluster,
+        entry.rule,
+        c = entry.criterion.id(),
+    )
+}
+
 fn state(cluster: bool) -> String {
     if cluster { "cluster" } else { "gas" }.to_string()
 }
@@ -528,7 +552,7 @@ impl Predictor {
                         }
                     }
                 }
-                a.criteria.push(CriterionAnswer {
+                let answer = CriterionAnswer {
                     criterion: entry.criterion,
                     target: entry.target.clone(),
                     regressor: part.regressor_id.clone(),
@@ -537,7 +561,11 @@ impl Predictor {
                     classifier: part.classifier_id.clone(),
                     p_cluster: o[i].p_cluster,
                     state_from_classifier: state(o[i].cluster),
-                });
+                };
+                if answer.state_from_regressor != answer.state_from_classifier {
+                    a.warnings.push(disagreement(entry, &answer));
+                }
+                a.criteria.push(answer);
             }
         }
         Ok(answers)
