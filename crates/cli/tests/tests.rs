@@ -1,5 +1,6 @@
 //! End-to-end tests of the `granclust` binary, run in temporary folders.
 
+mod bench;
 mod cpu;
 mod shipped;
 mod simulate;

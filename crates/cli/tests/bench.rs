@@ -1,0 +1,55 @@
+//! `granclust bench`: the throughput record and the state of the machine beside it.
+
+use std::process::Command;
+
+fn granclust() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granclust"))
+}
+
+#[test]
+fn bench_json_gives_the_throughput_and_the_machines_cpu_shares() {
+    let output = crate::succeed(granclust().args([
+        "bench",
+        "--particles",
+        "300",
+        "--periods",
+        "0.05",
+        "--threads",
+        "1",
+        "--json",
+    ]));
+    let text = String::from_utf8_lossy(&output.stdout);
+    let record: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
+    assert_eq!(record["n_particles"], 300);
+    let steps = record["steps"].as_f64().unwrap();
+    let wall = record["wall_seconds"].as_f64().unwrap();
+    let rate = record["particle_steps_per_second"].as_f64().unwrap();
+    assert!(steps >= 1.0 && wall > 0.0);
+    assert!(
+        (rate - 300.0 * steps / wall).abs() <= 1e-9 * rate,
+        "{record}"
+    );
+    // On Linux the shares come from /proc/stat and add up to 100 %; a measurement shorter
+    // than a clock tick has none (null).
+    if std::path::Path::new("/proc/stat").exists() {
+        let cpu = &record["host_cpu_percent"];
+        if !cpu.is_null() {
+            let sum: f64 = ["busy", "idle", "steal"]
+                .iter()
+                .map(|k| cpu[k].as_f64().unwrap())
+                .sum();
+            assert!((sum - 100.0).abs() < 1e-9, "{cpu}");
+        }
+    }
+}
+
+#[test]
+fn bench_refuses_a_non_positive_number_of_periods() {
+    let output = granclust()
+        .args(["bench", "--periods", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert!(err.contains("--periods 0") && err.contains("> 0"), "{err}");
+}
