@@ -4,6 +4,7 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
+use granclust_dataset::host::{CpuTicks, HostCpu};
 use granclust_dem::{SimConfig, World};
 
 use crate::error::bad_input;
@@ -31,49 +32,6 @@ pub struct Args {
     /// Print one JSON object per measurement instead of a table.
     #[arg(long)]
     json: bool,
-}
-
-/// The machine's CPU time so far, from the first line of `/proc/stat` (Linux): user,
-/// nice, system, idle, iowait, irq, softirq and steal, in clock ticks.
-fn cpu_ticks() -> Option<[u64; 8]> {
-    parse_cpu_line(std::fs::read_to_string("/proc/stat").ok()?.lines().next()?)
-}
-
-fn parse_cpu_line(line: &str) -> Option<[u64; 8]> {
-    let mut fields = line.split_whitespace();
-    if fields.next()? != "cpu" {
-        return None;
-    }
-    let mut t = [0u64; 8];
-    for v in &mut t {
-        *v = fields.next()?.parse().ok()?;
-    }
-    Some(t)
-}
-
-/// How the machine's CPU time between two readings of [`cpu_ticks`] was spent, in %:
-/// busy (user, nice, system, irq, softirq), idle (with iowait) and steal (taken by the
-/// hypervisor). A virtual machine's throughput drops when its host is busy: steal, and
-/// the idle time of one thread waiting for a stolen one, say so.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-struct CpuShare {
-    busy: f64,
-    idle: f64,
-    steal: f64,
-}
-
-fn cpu_share(before: [u64; 8], after: [u64; 8]) -> Option<CpuShare> {
-    let d: Vec<f64> = before
-        .iter()
-        .zip(&after)
-        .map(|(a, b)| b.saturating_sub(*a) as f64)
-        .collect();
-    let total: f64 = d.iter().sum();
-    (total > 0.0).then(|| CpuShare {
-        busy: 100.0 * (d[0] + d[1] + d[2] + d[5] + d[6]) / total,
-        idle: 100.0 * (d[3] + d[4]) / total,
-        steal: 100.0 * d[7] / total,
-    })
 }
 
 fn load_average() -> String {
@@ -122,11 +80,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let threads = setup.threads();
         let mut world = World::new(setup).map_err(bad_input)?;
         let before = load_average();
-        let ticks = cpu_ticks();
+        let ticks = CpuTicks::now();
         let t0 = Instant::now();
         world.advance(steps)?;
         let wall = t0.elapsed().as_secs_f64();
-        let share = ticks.zip(cpu_ticks()).and_then(|(a, b)| cpu_share(a, b));
+        let share = HostCpu::since(ticks);
         let rate = n as f64 * steps as f64 / wall;
         let load = format!("{before} -> {}", load_average());
         if args.json {
@@ -151,30 +109,4 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cpu_line_parses_the_first_eight_counters() {
-        let line = "cpu  476322 0 57144 299858 1559 0 514 30343 0 0";
-        assert_eq!(
-            parse_cpu_line(line),
-            Some([476322, 0, 57144, 299858, 1559, 0, 514, 30343])
-        );
-        assert_eq!(parse_cpu_line("cpu0 1 2 3 4 5 6 7 8"), None);
-        assert_eq!(parse_cpu_line("cpu 1 2 3"), None);
-    }
-
-    #[test]
-    fn cpu_share_splits_the_ticks_between_two_readings() {
-        let before = [100, 0, 10, 50, 0, 0, 0, 5];
-        // 60 user, 10 system, 20 idle, 10 steal: 100 ticks.
-        let after = [160, 0, 20, 70, 0, 0, 0, 15];
-        let s = cpu_share(before, after).unwrap();
-        assert_eq!((s.busy, s.idle, s.steal), (70.0, 20.0, 10.0));
-        assert_eq!(cpu_share(after, after), None);
-    }
 }

@@ -258,8 +258,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 fn print_summary(r: &RunRecord) {
     let deg = |psi: f64| psi.to_degrees();
+    let host = r.host_cpu_percent.map_or_else(String::new, |h| {
+        format!("  (machine: {:.0} % idle, {:.0} % steal)", h.idle, h.steal)
+    });
     println!(
-        "steps {}  wall {:.1} s  ({:.1} s criteria)  {:.3e} particle-steps/s  on {} threads",
+        "steps {}  wall {:.1} s  ({:.1} s criteria)  {:.3e} particle-steps/s  on {} threads{host}",
         r.steps, r.wall_seconds, r.criteria_seconds, r.particle_steps_per_second, r.threads
     );
     println!(

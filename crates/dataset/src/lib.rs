@@ -7,6 +7,7 @@
 
 pub mod collect;
 pub mod grid;
+pub mod host;
 pub mod plan;
 pub mod protocol;
 pub mod record;

@@ -104,6 +104,11 @@ pub struct RunRecord {
     pub particle_steps_per_second: f64,
     /// Worker threads used by the engine.
     pub threads: usize,
+    /// The machine's CPU shares over the run (`crate::host`): a high steal or idle share
+    /// explains a slow run. Absent in records of versions before it existed, and where
+    /// the machine has no `/proc/stat`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub host_cpu_percent: Option<crate::host::HostCpu>,
     /// Fill fraction Φ = Nπd³/(6 Lx Ly Lz).
     pub fill_fraction: f64,
     /// δmin over phases, instantaneous piston gap (SPEC §2).

@@ -139,6 +139,7 @@ pub fn run_point_with(
     progress: &mut dyn FnMut(RunProgress),
 ) -> Result<RunRecord, RunError> {
     let started = Instant::now();
+    let ticks = crate::host::CpuTicks::now();
     check_protocol(cfg)?;
     let sim = sim_config(cfg, opts.threads);
     let setup = sim
@@ -250,6 +251,7 @@ pub fn run_point_with(
         criteria_seconds,
         particle_steps_per_second: n as f64 * steps as f64 / wall_seconds.max(1e-9),
         threads,
+        host_cpu_percent: crate::host::HostCpu::since(ticks),
         fill_fraction,
         delta_min: result.delta_min,
         delta_min_phase: result.delta_min_phase,

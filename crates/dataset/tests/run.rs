@@ -4,8 +4,10 @@
 use granclust_dataset::record::RunConfig;
 use granclust_dataset::run::{RunOptions, run_point_with};
 
-/// The fields of a record that a thread count may change: timings and the count itself.
-const TIMING_FIELDS: [&str; 5] = [
+/// The fields of a record that a thread count may change: timings, the machine's CPU
+/// shares over them, and the count itself.
+const TIMING_FIELDS: [&str; 6] = [
+    "host_cpu_percent",
     "wall_seconds",
     "criteria_seconds",
     "particle_steps_per_second",
