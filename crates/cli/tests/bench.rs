@@ -34,11 +34,7 @@ fn bench_json_gives_the_throughput_and_the_machines_cpu_shares() {
     if std::path::Path::new("/proc/stat").exists() {
         let cpu = &record["host_cpu_percent"];
         if !cpu.is_null() {
-            let sum: f64 = ["busy", "idle", "steal"]
-                .iter()
-                .map(|k| cpu[k].as_f64().unwrap())
-                .sum();
-            assert!((sum - 100.0).abs() < 1e-9, "{cpu}");
+            crate::assert_cpu_shares(cpu);
         }
     }
 }

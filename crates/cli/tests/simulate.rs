@@ -60,12 +60,7 @@ fn simulate_dump_round_trips_through_analyze_to_identical_criteria() {
     }
     // The machine's CPU shares over the run, beside its cost (Linux).
     if std::path::Path::new("/proc/stat").exists() {
-        let cpu = &live["host_cpu_percent"];
-        let sum: f64 = ["busy", "idle", "steal"]
-            .iter()
-            .map(|k| cpu[k].as_f64().unwrap_or(f64::NAN))
-            .sum();
-        assert!((sum - 100.0).abs() < 1e-9, "host_cpu_percent: {cpu}");
+        crate::assert_cpu_shares(&live["host_cpu_percent"]);
     }
     assert_eq!(live["frames"].as_array().unwrap().len(), 2 * 12);
     assert_eq!(live["profile"].as_array().unwrap().len(), 12);

@@ -17,3 +17,13 @@ pub fn succeed(command: &mut std::process::Command) -> std::process::Output {
     );
     output
 }
+
+/// Checks a record's `host_cpu_percent` (the machine's CPU shares, from /proc/stat): busy,
+/// idle and steal add up to 100 %.
+pub fn assert_cpu_shares(cpu: &serde_json::Value) {
+    let sum: f64 = ["busy", "idle", "steal"]
+        .iter()
+        .map(|k| cpu[k].as_f64().unwrap_or(f64::NAN))
+        .sum();
+    assert!((sum - 100.0).abs() < 1e-9, "host_cpu_percent: {cpu}");
+}

@@ -172,15 +172,15 @@ fn a_non_finite_velocity_is_reported_with_its_bead() {
 }
 
 /// Three beads in a cell with fixed pistons: bead 0 still, far from both others, and
-/// beads 1 and 2 at `x` (m) along the cell's axis with velocities `vx` (m/s).
-fn three_beads(x: [f64; 2], y: [f64; 2], vx: [f64; 2]) -> World {
+/// beads 1 and 2 at `x` (m) on the cell's axis with velocities `vx` (m/s) along it.
+fn three_beads(x: [f64; 2], vx: [f64; 2]) -> World {
     let c = SimConfig {
         n_particles: 3,
         piston_motion: granclust_dem::PistonMotion::Fixed,
         ..SimConfig::default()
     };
     let setup = c.validate().expect("valid");
-    let pos = [[0.0, -0.01, 0.0], [x[0], y[0], 0.0], [x[1], y[1], 0.0]];
+    let pos = [[0.0, -0.01, 0.0], [x[0], 0.0, 0.0], [x[1], 0.0, 0.0]];
     let vel = [[0.0; 3], [vx[0], 0.0, 0.0], [vx[1], 0.0, 0.0]];
     World::from_state(setup, &pos, &vel, &[[0.0; 3]; 3]).expect("state")
 }
@@ -194,8 +194,8 @@ fn beads_meeting_from_beyond_the_list_cutoff_collide_as_with_a_list_built_every_
     let c = SimConfig::default();
     let d = c.material.diameter;
     let half = 0.5 * (d + c.skin_diameters * d + 0.02 * d);
-    let mut lazy = three_beads([-half, half], [0.0, 0.0], [0.5, -0.5]);
-    let mut eager = three_beads([-half, half], [0.0, 0.0], [0.5, -0.5]);
+    let mut lazy = three_beads([-half, half], [0.5, -0.5]);
+    let mut eager = three_beads([-half, half], [0.5, -0.5]);
     for _ in 0..250 {
         lazy.advance(1).expect("stable");
         eager.advance(1).expect("stable");

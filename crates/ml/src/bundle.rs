@@ -343,10 +343,8 @@ pub struct Predictor {
 /// states: the point is near that criterion's boundary, within the models' errors (the
 /// regressor's validation RMSE, when the bundle has it).
 fn disagreement(entry: &CriterionEntry, a: &CriterionAnswer) -> String {
-    let rmse = entry
-        .regressors
-        .iter()
-        .find(|m| m.id == a.regressor)
+    let rmse = find_model(&entry.regressors, &a.regressor, String::new)
+        .ok()
         .and_then(|m| m.validation_score)
         .map(|r| format!("; validation RMSE {r:.5}"))
         .unwrap_or_default();
