@@ -14,7 +14,7 @@ THREADS=${3:-2}
 A=0.005          # m
 THETA_PI=1       # θ/π
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-PEER="$ROOT/../shared/peers/liggghts"
+PEER="$ROOT/peers/liggghts"
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$ROOT/target}
 command -v liggghts >/dev/null || { echo "liggghts not found: apt-get install -y liggghts" >&2; exit 2; }
 [ -f "$PEER/in.vipgran" ] || { echo "missing $PEER/in.vipgran" >&2; exit 2; }

@@ -1,4 +1,4 @@
-//! Caging sanity of `shared/reference/README.md` with seeded hard spheres (1 mm, random
+//! Caging sanity of `reference/README.md` with seeded hard spheres (1 mm, random
 //! sequential insertion): N = 5643 uniform in the cell at rest, and 60 % of them in the slab
 //! |x| < 4 mm with the rest uniform outside it. Prints the caged fractions (Tcaged = 0.285).
 

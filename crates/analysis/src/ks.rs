@@ -1,6 +1,6 @@
 //! Kolmogorov–Smirnov uniformity margin of a profile along x → δ(ψ), SPEC §2.
 //!
-//! Definition (the reference is `shared/reference/ks/ks_delta.py`): `k` equal slices with
+//! Definition (the reference is `reference/ks/ks_delta.py`): `k` equal slices with
 //! weights `w_j`; `F_j = (w_1 + … + w_j)/Σw` the cumulative distribution at the slice edges,
 //! `U_j = j/k` the uniform one; `Dmax = max_j |F_j − U_j|` (= sup_x |F − U| for piecewise-linear
 //! cumulatives); `T = Kα/√k`, `Kα` the critical value of the asymptotic Kolmogorov distribution;

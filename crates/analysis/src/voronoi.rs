@@ -5,7 +5,7 @@
 //! frames in the cell at rest, this 2-core machine under load, `perf stat` task-clock): ~105 ms
 //! CPU per frame, about the same as the voro++ 0.4.6 command line on the same points
 //! (96–110 ms, with its I/O) and 1.7× less than meshless_voronoi (174–191 ms); per cell it
-//! agrees with voro++ (`shared/reference/voronoi/`) to 1.7e-15 and with meshless_voronoi to
+//! agrees with voro++ (`reference/voronoi/`) to 1.7e-15 and with meshless_voronoi to
 //! 1e-14. It also handles beads exactly on a wall, which meshless_voronoi refuses.
 //!
 //! [`voronoi_volumes_meshless`] keeps the crate picked in STACK.md, `meshless_voronoi` 0.7.2 (the

@@ -4,10 +4,10 @@ use granclust_analysis::{Frame, Walls};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-/// A file of `shared/reference/`, relative to this crate (CI clones `shared/` beside the repo).
+/// A file of `reference/`, relative to this crate (the repository's own `reference/`, with provenance in its README).
 pub fn reference(path: &str) -> String {
     format!(
-        "{}/../../../shared/reference/{path}",
+        "{}/../../reference/{path}",
         env!("CARGO_MANIFEST_DIR")
     )
 }

@@ -1,4 +1,4 @@
-//! KS margin against `shared/reference/ks/ks_vectors.json` (ks_delta.py, scipy.special.kolmogi):
+//! KS margin against `reference/ks/ks_vectors.json` (ks_delta.py, scipy.special.kolmogi):
 //! every case to 1e-12, and Kα against its `K_alpha_table`.
 
 use granclust_analysis::{histogram_counts, kolmogorov_critical_value, ks_delta};

@@ -1,4 +1,4 @@
-//! Integration tests of the clustering criteria: golden vectors from `shared/reference/`
+//! Integration tests of the clustering criteria: golden vectors from `reference/`
 //! (voro++, scipy's Kolmogorov distribution) and analytic cases.
 
 mod caging_fcc;

@@ -1,4 +1,4 @@
-//! Bounded Voronoi volumes against voro++ (`shared/reference/voronoi/voronoi_ref.csv`, pyvoro-rimoli
+//! Bounded Voronoi volumes against voro++ (`reference/voronoi/voronoi_ref.csv`, pyvoro-rimoli
 //! 1.4.1), and the volume sum on random frames.
 
 use granclust_analysis::{

@@ -1,5 +1,5 @@
 //! `granclust study` → `granclust predict` end to end on the synthetic reference
-//! set of `shared/reference/ml/` (not physics: a smooth target crossing zero).
+//! set of `reference/ml/` (not physics: a smooth target crossing zero).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -9,7 +9,7 @@ fn granclust() -> Command {
 }
 
 fn synthetic_385() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/ml/synthetic_385.csv")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/ml/synthetic_385.csv")
 }
 
 #[test]

@@ -13,7 +13,7 @@ use granclust_ml::{Criterion, SplitKind, Table};
 
 const DATA: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/ml/synthetic_693.csv"
+    "/../../reference/ml/synthetic_693.csv"
 );
 
 fn study(c: &mut Bench) {

@@ -8,7 +8,7 @@ use crate::MlError;
 pub const KS_CLUSTER_BELOW: f64 = 0.0;
 /// Caging criterion threshold: cluster when φcaged > 0.05 (SPEC §2).
 pub const CAGING_CLUSTER_ABOVE: f64 = 0.05;
-/// Synthetic reference sets: cluster when y < 0 (`../shared/reference/README.md`).
+/// Synthetic reference sets: cluster when y < 0 (`reference/README.md`).
 pub const SYNTHETIC_CLUSTER_BELOW: f64 = 0.0;
 
 /// One clustering criterion: a regression target and the rule that turns it into a label.

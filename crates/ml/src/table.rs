@@ -3,7 +3,7 @@
 //! Two schemas are recognised by their header:
 //! - a granclust dataset (SPEC §3): `n_particles, amplitude_mm, phase_shift_pi, delta_min, phi_caged`
 //!   (+ optional `label_ks`, `label_caging`, checked against the targets; other columns are ignored);
-//! - a synthetic reference set (`../shared/reference/ml/`): `N, A, theta, y` with θ in **radians**,
+//! - a synthetic reference set (`reference/ml/`): `N, A, theta, y` with θ in **radians**,
 //!   converted here to θ/π so that every model sees the same inputs whatever the schema.
 
 use std::collections::HashMap;

@@ -1,12 +1,12 @@
-//! Shared fixtures: the reference files of `../shared/reference/ml/` and the study run on them.
+//! Shared fixtures: the reference files of `reference/ml/` and the study run on them.
 
 use std::sync::OnceLock;
 
 use granclust_ml::study::{NoProgress, StudyConfig, StudyOutcome, run_splits};
 use granclust_ml::{Criterion, Split, SplitKind, Table};
 
-/// The reference folder (CI clones the repository beside `shared/`).
-pub const REFERENCE_ML: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/ml");
+/// The reference folder (`reference/ml/` of the repository; provenance in `reference/README.md`).
+pub const REFERENCE_ML: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/ml");
 
 /// Path of a reference file.
 pub fn reference(name: &str) -> String {

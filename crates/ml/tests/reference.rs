@@ -1,5 +1,5 @@
 //! Against scikit-learn 1.9.1 / XGBoost 3.2 on `synthetic_693.csv` with the exact split rows of
-//! `splits_synthetic_693.json` (`../shared/reference/ml/`, produced by `ml_anchor.py`).
+//! `splits_synthetic_693.json` (`reference/ml/`, produced by `ml_anchor.py`).
 
 use crate::common::{REFERENCE_SPLITS, sklearn_693, study_693};
 

@@ -288,7 +288,7 @@ fn phase_map_uses_full_grid_predictions_where_the_predictor_has_them() {
 fn study_report_reads_a_real_results_json_of_granclust_study() {
     let manifest = env!("CARGO_MANIFEST_DIR");
     let results = Path::new(manifest).join("tests/data/study_synthetic_385_extrapolation_n.json");
-    let dataset = Path::new(manifest).join("../../../shared/reference/ml/synthetic_385.csv");
+    let dataset = Path::new(manifest).join("../../reference/ml/synthetic_385.csv");
     let dir = tempfile::tempdir().unwrap();
     let input = StudyReportInput {
         results,

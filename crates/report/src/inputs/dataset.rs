@@ -57,7 +57,7 @@ pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
             ReportError::parse(path, format!("the dataset has no column `{name}` (columns: {}); use a `granclust sweep collect` CSV", header.join(", ")))
         })
     };
-    // The synthetic reference sets (`../shared/reference/ml/`) use `N, A, theta` with θ in
+    // The synthetic reference sets (`reference/ml/`) use `N, A, theta` with θ in
     // radians and the target `y`; the granclust schema uses `n_particles, amplitude_mm,
     // phase_shift_pi`.
     let synthetic = col("n_particles").is_none() && col("N").is_some() && col("theta").is_some();
