@@ -50,7 +50,7 @@ def main():
         w = csv.writer(f)
         w.writerow(["id", "x", "y", "z", "volume_voropp", "volume_scipy_mirror"])
         for i, p in enumerate(pts):
-            w.writerow([i, repr(p[0]), repr(p[1]), repr(p[2]), repr(vv[i]), repr(vs[i])])
+            w.writerow([i] + [repr(float(v)) for v in (p[0], p[1], p[2], vv[i], vs[i])])
     meta = {
         "n": N,
         "seed": SEED,

@@ -72,7 +72,14 @@ pub struct DumpReader<R> {
     frame: usize,
     buf: String,
     done: bool,
+    /// The file's length in bytes where known: a header may not promise more atom lines
+    /// than the file can hold.
+    bytes: Option<u64>,
 }
+
+/// Atoms preallocated for a frame before its lines are read: a header's count is not
+/// trusted with memory (a frame larger than this grows as its lines arrive).
+const PREALLOCATED_ATOMS: usize = 1 << 16;
 
 impl DumpReader<BufReader<File>> {
     /// Opens a dump file.
@@ -81,10 +88,22 @@ impl DumpReader<BufReader<File>> {
             file: path.display().to_string(),
             source,
         })?;
-        Ok(Self::new(
+        let bytes = file.metadata().ok().map(|m| m.len());
+        if bytes.is_some_and(|_| path.is_dir()) {
+            return Err(AnalysisError::Io {
+                file: path.display().to_string(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::IsADirectory,
+                    "is a folder, not a dump file: name the file, or a glob such as 'DIR/*.dump'",
+                ),
+            });
+        }
+        let mut reader = Self::new(
             BufReader::with_capacity(1 << 20, file),
             path.display().to_string(),
-        ))
+        );
+        reader.bytes = bytes;
+        Ok(reader)
     }
 }
 
@@ -141,6 +160,7 @@ impl<R: BufRead> DumpReader<R> {
             frame: 0,
             buf: String::new(),
             done: false,
+            bytes: None,
         }
     }
 
@@ -283,13 +303,26 @@ impl<R: BufRead> DumpReader<R> {
         columns: &Columns,
         first_line: usize,
     ) -> Result<DumpFrame, AnalysisError> {
-        let mut id = Vec::with_capacity(n);
+        // Each atom line holds `columns.count` values, each at least one byte and a separator.
+        let min_bytes = (n as u64).saturating_mul(2 * columns.count as u64);
+        if let Some(bytes) = self.bytes
+            && min_bytes > bytes
+        {
+            return Err(self.err(format!(
+                "TIMESTEP {timestep}: NUMBER OF ATOMS is {n}, but {n} atom lines of {} values \
+                 need at least {min_bytes} bytes and the file has {bytes}: the header is \
+                 corrupt or the file truncated",
+                columns.count
+            )));
+        }
+        let cap = n.min(PREALLOCATED_ATOMS);
+        let mut id = Vec::with_capacity(cap);
         let (mut x, mut y, mut z) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
+            Vec::with_capacity(cap),
+            Vec::with_capacity(cap),
+            Vec::with_capacity(cap),
         );
-        let mut radius = columns.radius.map(|_| Vec::with_capacity(n));
+        let mut radius = columns.radius.map(|_| Vec::with_capacity(cap));
         for row in 0..n {
             if !self.next_line()? {
                 return Err(self.err(format!(

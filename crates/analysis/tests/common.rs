@@ -6,10 +6,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// A file of `reference/`, relative to this crate (the repository's own `reference/`, with provenance in its README).
 pub fn reference(path: &str) -> String {
-    format!(
-        "{}/../../reference/{path}",
-        env!("CARGO_MANIFEST_DIR")
-    )
+    format!("{}/../../reference/{path}", env!("CARGO_MANIFEST_DIR"))
 }
 
 /// Owned arrays of a frame.

@@ -255,6 +255,11 @@ fn check_args(args: &Args) -> anyhow::Result<CriteriaConfig> {
             )))
         }
     };
+    for (flag, file) in [("--per-particle", &args.per_particle), ("--out", &args.out)] {
+        if let Some(f) = file {
+            crate::checks::output_file(flag, f)?;
+        }
+    }
     positive("frequency-hz", args.frequency_hz, "VIP-Gran: 15")?;
     positive("radius-mm", args.radius_mm, "VIP-Gran beads: 0.5")?;
     positive(

@@ -41,6 +41,7 @@ fn load_average() -> String {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    crate::checks::count("--threads", args.threads, true)?;
     if !(args.periods.is_finite() && args.periods > 0.0) {
         return Err(bad_input(format!(
             "--periods {} is invalid: allowed a number > 0; use e.g. --periods 1",

@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 
 mod analyze;
 mod bench;
+mod checks;
 mod error;
 mod predict;
 mod report;
@@ -23,7 +24,7 @@ pub use error::BadInput;
 /// granclust — DEM, clustering criteria, sweeps and machine learning for vibrated
 /// granular gases in the VIP-Gran cell (two pistons, amplitude A, phase shift θ).
 #[derive(Parser, Debug)]
-#[command(name = "granclust", version, about, long_about = None, propagate_version = true)]
+#[command(name = "granclust", version = granclust_dataset::run::VERSION, about, long_about = None, propagate_version = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -101,6 +101,12 @@ fn print_text(bundle: &Bundle, answers: &[Answer]) {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if let Some(d) = &args.models {
+        crate::checks::input_dir("--models", d)?;
+    }
+    if let Some(g) = &args.grid {
+        crate::checks::input_file("--grid", g)?;
+    }
     let points = match (&args.grid, args.particles, args.amplitude_mm, args.phase_pi) {
         (Some(grid), ..) => read_points(grid).map_err(ml_error)?,
         (None, Some(n), Some(a), Some(p)) => vec![[n, a, p]],

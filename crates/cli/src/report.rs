@@ -11,6 +11,7 @@ use granclust_report::{
     write_frame_snapshot, write_run_report, write_study_report_with,
 };
 
+use crate::checks;
 use crate::error::bad_input;
 
 /// Default bead radius (m) for dumps without a radius column: d = 1 mm (SPEC §1).
@@ -178,6 +179,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.radius
         )));
     }
+    for (flag, file) in [
+        ("--run", &args.run),
+        ("--dataset", &args.dataset),
+        ("--per-particle", &args.per_particle),
+    ] {
+        if let Some(f) = file {
+            checks::input_file(flag, f)?;
+        }
+    }
+    if let Some(d) = &args.results {
+        checks::input_dir("--results", d)?;
+    }
+    checks::output_dir("--out", &args.out)?;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     if let Some(dir) = &args.results {
         report_study(

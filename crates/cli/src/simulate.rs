@@ -173,7 +173,14 @@ impl AtomicFile {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cfg = args.run_config();
-    // Open outputs first: a bad path fails before hours of computing.
+    crate::checks::count("--threads", args.threads, true)?;
+    // Check and open outputs first: a bad path fails before hours of computing.
+    if let Some(p) = &args.out {
+        crate::checks::output_file("--out", p)?;
+    }
+    if let Some(p) = &args.dump {
+        crate::checks::output_file("--dump", p)?;
+    }
     let out = args.out.as_deref().map(AtomicFile::create).transpose()?;
     let dump = args.dump.as_deref().map(AtomicFile::create).transpose()?;
     let mut dump_writer = match &dump {

@@ -66,6 +66,8 @@ impl Progress for Bar {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    crate::checks::input_file("--dataset", &args.dataset)?;
+    crate::checks::output_dir("--out", &args.out)?;
     let table = Table::read_csv(&args.dataset).map_err(ml_error)?;
     let criteria = if args.criteria.is_empty() {
         table.criteria()

@@ -19,6 +19,7 @@ use granclust_dataset::sweep::{self, PointEvent, RunOptions, Selection};
 use granclust_dataset::{RunError, RunProgress};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::checks;
 use crate::error::bad_input;
 
 /// Progress-bar units per point (the bar advances within a point as its periods go).
@@ -118,7 +119,11 @@ enum Command {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match args.command {
-        Command::Plan { grid, dir } => plan(&grid, &dir),
+        Command::Plan { grid, dir } => {
+            checks::input_file("--grid", &grid)?;
+            checks::output_dir("--dir", &dir)?;
+            plan(&grid, &dir)
+        }
         Command::Run {
             dir,
             index,
@@ -127,6 +132,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             threads,
             no_progress,
         } => {
+            checks::input_dir("--dir", &dir)?;
+            checks::count("--jobs", jobs, false)?;
+            if let Some(t) = threads {
+                checks::count("--threads", t, false)?;
+            }
             let selection = match (index, shard) {
                 (Some(i), _) => Selection::Index(i),
                 (None, Some(s)) => Selection::parse_shard(&s).map_err(sweep_error)?,
@@ -144,12 +154,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
             run_points(&dir, selection, options, no_progress)
         }
-        Command::Status { dir } => status(&dir),
-        Command::Collect { dir, out, complete } => collect_csv(&dir, &out, complete),
+        Command::Status { dir } => {
+            checks::input_dir("--dir", &dir)?;
+            status(&dir)
+        }
+        Command::Collect { dir, out, complete } => {
+            checks::input_dir("--dir", &dir)?;
+            checks::output_file("--out", &out)?;
+            collect_csv(&dir, &out, complete)
+        }
         Command::Compare {
             reference,
             candidate,
-        } => compare(&reference, &candidate),
+        } => {
+            checks::input_file("--reference", &reference)?;
+            for c in &candidate {
+                checks::input_file("--candidate", c)?;
+            }
+            compare(&reference, &candidate)
+        }
         Command::Slurm {
             dir,
             partition,
@@ -159,6 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             missing,
             binary,
         } => {
+            checks::input_dir("--dir", &dir)?;
             let binary = match binary {
                 Some(b) => b,
                 None => std::env::current_exe().context("locating the granclust binary")?,

@@ -2,6 +2,8 @@
 
 mod bench;
 mod cpu;
+mod inputs;
+mod robustness;
 mod shipped;
 mod simulate;
 mod study;

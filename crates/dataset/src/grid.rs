@@ -69,7 +69,11 @@ const VALUE_TOLERANCE: f64 = 1e-9;
 /// Range values are rounded to this many decimals so that 2.0 + 3·0.5 prints as 3.5.
 const RANGE_DECIMALS: i32 = 9;
 /// Largest number of values one axis may hold (a guard against `step = 1e-9`).
-const MAX_AXIS_LEN: usize = 100_000;
+const MAX_AXIS_LEN: usize = 10_000;
+/// Most runs one plan may hold (grid points × seeds + replicas): a million runs of the
+/// shortest protocol is years of CPU, so a larger count is a typo, refused before anything is
+/// allocated for it.
+pub const MAX_PLAN_POINTS: usize = 1_000_000;
 
 /// Fill fraction Φ = N π d³ / (6 Lx Ly Lz) of N beads in the cell at rest (SPEC §1).
 pub fn fill_fraction(n_particles: usize) -> f64 {
@@ -370,7 +374,11 @@ impl Grid {
     pub fn from_toml(text: &str, path: &str) -> Result<Self, GridError> {
         let spec: GridSpec = toml::from_str(text).map_err(|e| GridError::Parse {
             path: path.to_string(),
-            message: e.to_string(),
+            message: format!(
+                "{}fix: correct the key or value at that line (every key, with its type and \
+                 an example, is in the commented grids of configs/, e.g. configs/quick.toml)",
+                e.to_string().trim_end().to_string() + "\n"
+            ),
         })?;
         Self::from_spec(spec, path)
     }
@@ -419,7 +427,17 @@ impl Grid {
         };
 
         let per_point = spec.seeds.per_point;
-        let mut points = Vec::with_capacity(grid_count * per_point as usize);
+        let runs = grid_count.saturating_mul(per_point as usize);
+        if runs > MAX_PLAN_POINTS {
+            return Err(invalid(format!(
+                "axes and seeds.per_point ask for {} × {} × {} points × {per_point} seeds = {runs} \
+                 runs; at most {MAX_PLAN_POINTS}: use fewer axis values or seeds",
+                n_particles.len(),
+                n_a,
+                n_t
+            )));
+        }
+        let mut points = Vec::with_capacity(runs);
         for g in 0..grid_count {
             for r in 0..per_point {
                 points.push(make(points.len(), g, r));
@@ -451,6 +469,15 @@ impl Grid {
                 locate(&amps, &amplitude_mm, &format!("{key}.amplitude_mm")).map_err(invalid)?;
             let i_ts = locate(&phases, &phase_shift_pi, &format!("{key}.phase_shift_pi"))
                 .map_err(invalid)?;
+            let extra =
+                (i_ns.len() * i_as.len() * i_ts.len()).saturating_mul(rep.extra_seeds as usize);
+            if points.len().saturating_add(extra) > MAX_PLAN_POINTS {
+                return Err(invalid(format!(
+                    "{key} adds {extra} runs to {}; a plan holds at most {MAX_PLAN_POINTS}: \
+                     use fewer extra_seeds or a smaller sub-grid",
+                    points.len()
+                )));
+            }
             for &i_n in &i_ns {
                 for &i_a in &i_as {
                     for &i_t in &i_ts {

@@ -17,13 +17,13 @@ use thiserror::Error;
 
 use crate::record::{FrameStats, RunConfig, RunRecord};
 
-/// The code version written into every record: `CARGO_PKG_VERSION+git hash`.
+/// The code version written into every record and printed by `granclust --version`:
+/// `CARGO_PKG_VERSION+git hash` (`-dirty` when built from uncommitted sources).
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("GRANCLUST_GIT_HASH"));
+
+/// [`VERSION`] as a `String`.
 pub fn version() -> String {
-    format!(
-        "{}+{}",
-        env!("CARGO_PKG_VERSION"),
-        env!("GRANCLUST_GIT_HASH")
-    )
+    VERSION.to_string()
 }
 
 /// Progress of a run, reported once per frame interval.
@@ -166,7 +166,10 @@ pub fn run_point_with(
     let frame_interval = 1.0 / (cfg.frequency_hz * frames as f64);
     let total_frames = cfg.periods as u64 * frames as u64;
     let n = world.len();
-    let mut stats = Vec::with_capacity((cfg.periods - cfg.transient) as usize * frames);
+    // The per-frame stats grow as frames arrive; the preallocation is bounded so that a
+    // request for billions of periods fails as a long run, not as an allocation abort.
+    let mut stats =
+        Vec::with_capacity(((cfg.periods - cfg.transient) as usize * frames).min(1 << 20));
     let mut criteria_seconds = 0.0;
     let dump_every = opts.dump_every.max(1) as u64;
 

@@ -463,20 +463,33 @@ impl Bundle {
         ids
     }
 
-    /// Loads the regressor `id` of a criterion.
+    /// Loads the regressor `id` of a criterion (checked: [`crate::models::check`]).
     pub fn regressor(&self, c: &CriterionEntry, id: &str) -> Result<Regressor, MlError> {
         let e = find_model(&c.regressors, id, || {
             format!("{} regressor", c.criterion.id())
         })?;
-        self.read(&e.file)
+        let model: Regressor = self.read(&e.file)?;
+        model.check().map_err(|m| self.corrupt(&e.file, m))?;
+        Ok(model)
     }
 
-    /// Loads the classifier `id` of a criterion.
+    /// Loads the classifier `id` of a criterion (checked: [`crate::models::check`]).
     pub fn classifier(&self, c: &CriterionEntry, id: &str) -> Result<Classifier, MlError> {
         let e = find_model(&c.classifiers, id, || {
             format!("{} classifier", c.criterion.id())
         })?;
-        self.read(&e.file)
+        let model: Classifier = self.read(&e.file)?;
+        model.check().map_err(|m| self.corrupt(&e.file, m))?;
+        Ok(model)
+    }
+
+    fn corrupt(&self, file: &str, message: String) -> MlError {
+        MlError::Bundle {
+            path: self.dir.join(file),
+            message: format!(
+                "corrupt model file: {message}; re-run `granclust study` to write the bundle anew"
+            ),
+        }
     }
 
     /// Loads the models to predict with: the best of each criterion, or `model` where it names a

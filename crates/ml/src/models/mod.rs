@@ -469,3 +469,182 @@ impl Classifier {
         })
     }
 }
+
+/// Structural checks of a model read from a file, so that a corrupt or hand-edited bundle is
+/// refused with a message instead of panicking (an index out of range) or looping forever (a
+/// cycle in a tree) at prediction time. Each check is what the model's `predict` relies on.
+pub mod check {
+    use super::*;
+
+    /// Largest layer width a saved net may have (the study's are at most 64).
+    const MAX_LAYER_WIDTH: usize = 1 << 12;
+
+    /// A tree whose node `i` has children `(l, r)`: both in `(i, len)` (children follow their
+    /// parent, so a walk from the root ends) and a split feature below 3.
+    fn tree_links(
+        len: usize,
+        nodes: impl Iterator<Item = (Option<usize>, Option<usize>, usize)>,
+    ) -> Result<(), String> {
+        if len == 0 {
+            return Err("a tree has no node".into());
+        }
+        for (i, (l, r, feature)) in nodes.enumerate() {
+            match (l, r) {
+                (None, None) => {}
+                (Some(l), Some(r)) => {
+                    if !(i < l && l < len && i < r && r < len) {
+                        return Err(format!(
+                            "tree node {i} has children {l} and {r}; they must lie in ({i}, {len})"
+                        ));
+                    }
+                    if feature >= 3 {
+                        return Err(format!(
+                            "tree node {i} splits on feature {feature}; there are 3 (N, A, θ/π)"
+                        ));
+                    }
+                }
+                _ => return Err(format!("tree node {i} has one child; a split needs two")),
+            }
+        }
+        Ok(())
+    }
+
+    /// A [`FlatTree`] (decision tree, random-forest member).
+    pub fn flat_tree(t: &FlatTree) -> Result<(), String> {
+        tree_links(
+            t.nodes.len(),
+            t.nodes.iter().map(|n| match n.threshold {
+                Some(_) => (n.left, n.right, n.feature),
+                None => (None, None, 0),
+            }),
+        )
+    }
+
+    /// A [`Booster`]: equal array lengths, roots and children in range, children after parents.
+    pub fn booster(b: &Booster) -> Result<(), String> {
+        let len = b.value.len();
+        if b.feature.len() != len || b.left.len() != len || b.right.len() != len {
+            return Err(format!(
+                "booster arrays differ in length: feature {}, value {len}, left {}, right {}",
+                b.feature.len(),
+                b.left.len(),
+                b.right.len()
+            ));
+        }
+        if let Some(r) = b.roots.iter().find(|&&r| r as usize >= len) {
+            return Err(format!("booster root {r} is beyond its {len} nodes"));
+        }
+        tree_links(
+            len,
+            (0..len).map(|i| match (b.left[i], b.right[i]) {
+                (0, _) => (None, None, 0),
+                (l, r) => (
+                    Some(l as usize),
+                    Some(r as usize),
+                    usize::from(b.feature[i]),
+                ),
+            }),
+        )
+    }
+
+    /// An [`Mlp`]: 3 inputs, 1 output, bounded widths, as many parameters as the layers need.
+    pub fn mlp(m: &Mlp) -> Result<(), String> {
+        if m.sizes.len() < 2 || m.sizes[0] != 3 || m.sizes[m.sizes.len() - 1] != 1 {
+            return Err(format!(
+                "net layer sizes {:?}: need 3 inputs first and 1 output last",
+                m.sizes
+            ));
+        }
+        if let Some(w) = m.sizes.iter().find(|&&w| w == 0 || w > MAX_LAYER_WIDTH) {
+            return Err(format!(
+                "net layer width {w}: allowed 1 to {MAX_LAYER_WIDTH}"
+            ));
+        }
+        let need: usize = m.sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
+        if m.params.len() != need {
+            return Err(format!(
+                "net has {} parameters; layers {:?} need {need}",
+                m.params.len(),
+                m.sizes
+            ));
+        }
+        Ok(())
+    }
+
+    /// A [`KernelMachine`]: one weight per support vector.
+    pub fn kernel(k: &KernelMachine) -> Result<(), String> {
+        if k.support.len() != k.weights.len() {
+            return Err(format!(
+                "{} support vectors but {} weights",
+                k.support.len(),
+                k.weights.len()
+            ));
+        }
+        Ok(())
+    }
+
+    /// smartcore's forest regressor, through its serde form (its fields are private): every
+    /// tree's links as in [`tree_links`] and 3 features.
+    pub fn smartcore_forest(f: &ForestRegressor) -> Result<(), String> {
+        let v = serde_json::to_value(f).map_err(|e| e.to_string())?;
+        let forest = &v["forest_regressor"];
+        if forest["num_features"] != 3 {
+            return Err(format!(
+                "forest has num_features {}; the models take 3",
+                forest["num_features"]
+            ));
+        }
+        let trees = forest["trees"]
+            .as_array()
+            .ok_or("forest has no trees array")?;
+        if trees.is_empty() {
+            return Err("forest has no tree".into());
+        }
+        let index = |n: &serde_json::Value, key: &str| n[key].as_u64().map(|i| i as usize);
+        for t in trees {
+            let nodes = t["nodes"].as_array().ok_or("forest tree has no nodes")?;
+            let mut links = Vec::with_capacity(nodes.len());
+            for n in nodes {
+                let (l, r) = (index(n, "true_child"), index(n, "false_child"));
+                if l.is_some() && !n["split_value"].is_number() {
+                    return Err("forest split node has no split value".into());
+                }
+                let feature = index(n, "split_feature").unwrap_or(usize::MAX);
+                links.push((l, r, feature));
+            }
+            tree_links(nodes.len(), links.into_iter())?;
+        }
+        Ok(())
+    }
+
+    impl Regressor {
+        /// Checks a regressor read from a file (see [the module](self)).
+        pub fn check(&self) -> Result<(), String> {
+            match self {
+                Regressor::Poly2(_) => Ok(()),
+                Regressor::RandomForest(f) => smartcore_forest(f),
+                Regressor::Svr(k) => kernel(k),
+                Regressor::Gbdt(b) => booster(b),
+                Regressor::Mlp { net, .. } => mlp(net),
+            }
+        }
+    }
+
+    impl Classifier {
+        /// Checks a classifier read from a file (see [the module](self)).
+        pub fn check(&self) -> Result<(), String> {
+            match self {
+                Classifier::DecisionTree(t) => flat_tree(t),
+                Classifier::RandomForest(f) => {
+                    if f.trees.is_empty() {
+                        return Err("forest has no tree".into());
+                    }
+                    f.trees.iter().try_for_each(flat_tree)
+                }
+                Classifier::Svc(s) => kernel(&s.machine),
+                Classifier::Gbdt(b) => booster(b),
+                Classifier::Mlp { net, .. } => mlp(net),
+            }
+        }
+    }
+}
