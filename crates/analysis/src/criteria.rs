@@ -15,6 +15,11 @@ use crate::profile::add_packing_profile;
 use crate::voronoi::voronoi_volumes_unchecked;
 use crate::{AnalysisError, Frame};
 
+/// Most slices of a profile ([`CriteriaConfig::slices`]).
+pub const MAX_SLICES: usize = 10_000;
+/// Most phases (frames per period, [`CriteriaConfig::phases`]).
+pub const MAX_PHASES: usize = 10_000;
+
 /// Options of the criteria. `Default` = the reference values of SPEC §2.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -84,6 +89,21 @@ impl CriteriaConfig {
                 "phases",
                 self.phases.to_string(),
                 "need at least 1 frame per period (reference: 60)",
+            );
+        }
+        // The accumulator holds phases × slices sums: bound both before anything is allocated.
+        if self.slices > MAX_SLICES {
+            return bad(
+                "slices",
+                self.slices.to_string(),
+                "at most 10000 slices (reference: 40 = Lx/d)",
+            );
+        }
+        if self.phases > MAX_PHASES {
+            return bad(
+                "phases",
+                self.phases.to_string(),
+                "at most 10000 frames per period (reference: 60, the cameras' 900 frames/s at 15 Hz)",
             );
         }
         let (lo, hi) = self.fixed_window;

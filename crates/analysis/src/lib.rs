@@ -23,7 +23,9 @@ mod profile;
 mod voronoi;
 
 pub use caging::{caged_fraction, is_caged, local_packing_fractions, sphere_volume};
-pub use criteria::{Criteria, CriteriaAccumulator, CriteriaConfig, PeriodCriteria, State};
+pub use criteria::{
+    Criteria, CriteriaAccumulator, CriteriaConfig, MAX_PHASES, MAX_SLICES, PeriodCriteria, State,
+};
 pub use error::AnalysisError;
 pub use frame::{Frame, Walls};
 pub use ks::{

@@ -228,7 +228,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     if let Some(path) = &args.out {
         let record = Record {
-            granclust_version: env!("CARGO_PKG_VERSION"),
+            granclust_version: granclust_dataset::run::VERSION,
             input: &args,
             files: files.iter().map(|p| p.display().to_string()).collect(),
             frames_read: read,
@@ -546,7 +546,7 @@ mod tests {
         assert_eq!(json["frames_read"], 9);
         assert_eq!(json["frames_skipped_transient"], 3);
         assert_eq!(json["input"]["amplitude_mm"], 4.0);
-        assert_eq!(json["granclust_version"], env!("CARGO_PKG_VERSION"));
+        assert_eq!(json["granclust_version"], granclust_dataset::run::VERSION);
         let rows = std::fs::read_to_string(&csv).unwrap();
         assert_eq!(rows.lines().count(), 401);
         assert!(rows.starts_with("id,voronoi_volume_m3,local_packing_fraction,caged\n1,"));

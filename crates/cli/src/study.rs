@@ -100,7 +100,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         b
     };
-    let outcome = run_study(&table, &config, &Bar(bar.clone())).map_err(ml_error)?;
+    let mut outcome = run_study(&table, &config, &Bar(bar.clone())).map_err(ml_error)?;
+    // The results and the bundle carry the commit, like every run record.
+    outcome.results.granclust_version = granclust_dataset::version();
     bar.finish_and_clear();
     eprintln!(
         "dataset {}: {}",

@@ -50,7 +50,7 @@ fn with(base: &[&'static str], more: &[&'static str]) -> Vec<&'static str> {
 }
 
 #[test]
-fn thread_and_job_counts_beyond_the_machine_are_refused_at_once() {
+fn counts_beyond_the_machine_or_the_memory_are_refused_at_once() {
     let d = tempfile::tempdir().unwrap();
     refused(
         d.path(),
@@ -61,6 +61,11 @@ fn thread_and_job_counts_beyond_the_machine_are_refused_at_once() {
         d.path(),
         &["bench", "--particles", "100", "--threads", "100000"],
         &["--threads 100000"],
+    );
+    refused(
+        d.path(),
+        &with(RUN, &["--frames-per-period", "1000000000"]),
+        &["phases", "1000000000"],
     );
     refused(
         d.path(),

@@ -314,3 +314,17 @@ fn mutated_grids_never_panic_sweep_plan() {
         let _ = std::fs::remove_dir_all(dir.path().join("sweep"));
     });
 }
+
+#[test]
+fn mutated_point_records_never_panic_collect() {
+    let original = read(&repo("data/sweeps/vipgran-693/points/00062.json"));
+    let mut rows = 0usize;
+    fuzz("point-record", &original, 300, |bytes| {
+        if let Ok(v) = serde_json::from_slice::<serde_json::Value>(bytes)
+            && granclust_dataset::collect::row_of_record(&v["record"]).is_ok()
+        {
+            rows += 1;
+        }
+    });
+    assert!(rows > 0, "some mutated records still collect");
+}

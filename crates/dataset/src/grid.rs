@@ -673,6 +673,13 @@ fn validate_values(
             p.frames_per_period
         ));
     }
+    if p.frames_per_period as usize > granclust_analysis::MAX_PHASES {
+        return Err(format!(
+            "protocol.frames_per_period = {}: at most {} phases per period (reference: 60)",
+            p.frames_per_period,
+            granclust_analysis::MAX_PHASES
+        ));
+    }
     if p.caging_every == 0 {
         return Err("protocol.caging_every = 0: give at least 1 (1 = every period)".into());
     }

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::models::{ClassOutput, Classifier, ClassifierKind, Regressor, RegressorKind};
-use crate::study::{DatasetInfo, FittedSplit, StudyResults, VERSION};
+use crate::study::{DatasetInfo, FittedSplit, StudyResults};
 use crate::table::FEATURES;
 use crate::{Criterion, MlError, SplitKind};
 
@@ -240,7 +240,7 @@ pub fn save(
     let manifest = Manifest {
         format: BUNDLE_FORMAT.into(),
         format_version: BUNDLE_FORMAT_VERSION,
-        granclust_version: VERSION.into(),
+        granclust_version: results.granclust_version.clone(),
         dataset: results.dataset.clone(),
         seed: results.config.seed,
         features: vec![
