@@ -157,8 +157,48 @@ impl Frame<'_> {
     }
 }
 
+/// Where a frame at time `t` (s) sits on the frame grid of `frames` phases per period at
+/// frequency `frequency` (Hz): `Ok(Some((period, phase)))` with the `transient` periods
+/// subtracted, `Ok(None)` for a frame of the transient, and `Err(distance)` when `t` lies more
+/// than `tolerance` frame intervals from the grid. The grid index is `n = round(t F frames)`
+/// (rounding first keeps a frame a hair before a period boundary in its own period); phase =
+/// `n mod frames`, period = `floor(n / frames) − transient`. `granclust analyze` and the Python
+/// package place frames with this one function, so that both give the same criteria.
+pub fn frame_slot(
+    t: f64,
+    frequency: f64,
+    frames: usize,
+    transient: usize,
+    tolerance: f64,
+) -> Result<Option<(usize, usize)>, f64> {
+    let u = t * frequency * frames as f64;
+    let n = u.round();
+    if (u - n).abs() > tolerance {
+        return Err((u - n).abs());
+    }
+    let n = n as i64;
+    let period = n.div_euclid(frames as i64) - transient as i64;
+    let phase = n.rem_euclid(frames as i64) as usize;
+    Ok((period >= 0).then_some((period as usize, phase)))
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn frame_slot_rounds_to_the_grid_and_skips_the_transient() {
+        let (f, frames) = (15.0, 60);
+        let dt = 1.0 / (f * frames as f64);
+        // A hair before the start of period 2 belongs to phase 0 of period 2, minus 1 transient.
+        assert_eq!(
+            frame_slot(120.0 * dt - 1e-9, f, frames, 1, 0.05),
+            Ok(Some((1, 0)))
+        );
+        assert_eq!(frame_slot(61.0 * dt, f, frames, 0, 0.05), Ok(Some((1, 1))));
+        assert_eq!(frame_slot(59.0 * dt, f, frames, 1, 0.05), Ok(None));
+        let off = frame_slot(10.3 * dt, f, frames, 0, 0.05).unwrap_err();
+        assert!((off - 0.3).abs() < 1e-9, "{off}");
+    }
+
     use super::*;
 
     #[test]

@@ -27,7 +27,7 @@ pub use criteria::{
     Criteria, CriteriaAccumulator, CriteriaConfig, MAX_PHASES, MAX_SLICES, PeriodCriteria, State,
 };
 pub use error::AnalysisError;
-pub use frame::{Frame, Walls};
+pub use frame::{Frame, Walls, frame_slot};
 pub use ks::{
     KsResult, histogram_counts, kolmogorov_critical_value, kolmogorov_survival, ks_delta,
 };

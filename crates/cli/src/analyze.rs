@@ -16,7 +16,7 @@ use std::process::ExitCode;
 
 use granclust_analysis::dump::{self, DumpFrame};
 use granclust_analysis::{
-    Criteria, CriteriaAccumulator, CriteriaConfig, Frame, State, Walls, is_caged,
+    Criteria, CriteriaAccumulator, CriteriaConfig, Frame, State, Walls, frame_slot, is_caged,
     local_packing_fractions, voronoi_volumes,
 };
 use serde::Serialize;
@@ -164,25 +164,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             )));
         }
         previous = Some(t);
-        let u = t * args.frequency_hz * frames as f64;
-        let n = u.round();
-        if (u - n).abs() > args.phase_tolerance {
-            return Err(bad_input(format!(
-                "{here}: t = {t} s is {:.4} frame intervals away from the frame grid (allowed: {}); frames must be \
+        let slot = frame_slot(
+            t,
+            args.frequency_hz,
+            frames,
+            args.transient_periods,
+            args.phase_tolerance,
+        )
+        .map_err(|distance| {
+            bad_input(format!(
+                "{here}: t = {t} s is {distance:.4} frame intervals away from the frame grid (allowed: {}); frames must be \
                  taken every 1/(F × frames) = {:.6e} s: check --frequency-hz, --frames-per-period and --timestep, \
                  or raise --phase-tolerance",
-                (u - n).abs(),
                 args.phase_tolerance,
                 1.0 / (args.frequency_hz * frames as f64)
-            )));
-        }
-        let n = n as i64;
-        let period = n.div_euclid(frames as i64) - args.transient_periods as i64;
-        let phase = n.rem_euclid(frames as i64) as usize;
-        if period < 0 {
+            ))
+        })?;
+        let Some((period, phase)) = slot else {
             skipped += 1;
             continue;
-        }
+        };
         scale_lengths(&mut d, args.length_unit_m);
         let radius = match &d.radius {
             Some(r) => r.clone(),
@@ -197,7 +198,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             radius: &radius,
             walls,
         };
-        acc.add_frame(period as usize, phase, &frame).map_err(|e| {
+        acc.add_frame(period, phase, &frame).map_err(|e| {
             bad_input(format!(
                 "{here}, t = {t} s, period {period}, phase {phase}: {e}"
             ))

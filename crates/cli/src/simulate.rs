@@ -232,6 +232,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         threads: args.threads,
         dump: dump_writer.as_mut().map(|w| w as &mut dyn Write),
         dump_every: args.dump_every,
+        cancel: None,
+        frames: None,
     };
     let result = run_point_with(&cfg, opts, &mut |p| {
         bar.set_position((p.periods_done * 100.0) as u64);

@@ -50,6 +50,9 @@ pub enum RunError {
     /// Writing the trajectory dump failed.
     #[error("writing the dump: {0}")]
     Io(#[from] std::io::Error),
+    /// [`RunOptions::cancel`] was set (Ctrl-C in the Python package).
+    #[error("cancelled after {0} frames")]
+    Cancelled(u64),
 }
 
 /// Options that change how a run is executed, not its result.
@@ -61,7 +64,16 @@ pub struct RunOptions<'a> {
     /// Dump every K-th frame (frames are 1/(F·frames_per_period) apart,
     /// transient included). Default: 1.
     pub dump_every: u32,
+    /// Checked once per frame: when set, the run stops with [`RunError::Cancelled`].
+    pub cancel: Option<&'a std::sync::atomic::AtomicBool>,
+    /// Called with each frame's time and bead positions (x, y, z by bead id, m) at the dump's
+    /// cadence (every `dump_every`-th frame, transient included): the frames of the Python
+    /// package, without a text dump between.
+    pub frames: Option<&'a mut FrameSink<'a>>,
 }
+
+/// What [`RunOptions::frames`] calls: `(time, [x, y, z])`.
+pub type FrameSink<'a> = dyn FnMut(f64, [&[f64]; 3]) + 'a;
 
 impl Default for RunOptions<'_> {
     fn default() -> Self {
@@ -69,6 +81,8 @@ impl Default for RunOptions<'_> {
             threads: 0,
             dump: None,
             dump_every: 1,
+            cancel: None,
+            frames: None,
         }
     }
 }
@@ -174,6 +188,12 @@ pub fn run_point_with(
     let dump_every = opts.dump_every.max(1) as u64;
 
     for k in 0..total_frames {
+        if opts
+            .cancel
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            return Err(RunError::Cancelled(k));
+        }
         // Frame k sits at t = k · frame_interval: advance to the step nearest to it.
         let target_step = (k as f64 * frame_interval / dt).round() as u64;
         if world.step_count() < target_step {
@@ -185,6 +205,11 @@ pub fn run_point_with(
             && k % dump_every == 0
         {
             world.write_lammps_dump(&mut &mut *dump)?;
+        }
+        if let Some(sink) = opts.frames.as_deref_mut()
+            && k % dump_every == 0
+        {
+            sink(world.time(), [world.x(), world.y(), world.z()]);
         }
         let period = (k / frames as u64) as u32;
         if period >= cfg.transient {

@@ -1,0 +1,367 @@
+//! `granclust._granclust`: the Rust side of the Python package. It calls the same library
+//! functions as the CLI (`run_point_with` for `simulate`, `frame_slot` + `CriteriaAccumulator` for
+//! `analyze`, `voronoi_volumes`, `Bundle::predictor`), so that the numbers are the CLI's bit for
+//! bit. Records cross as JSON text (serde_json writes the shortest representation that reads
+//! back to the same f64, so nothing is rounded) and the Python layer (`granclust/__init__.py`)
+//! turns their arrays into numpy arrays; positions and volumes cross as numpy arrays without a
+//! text form. Long work runs with the GIL released; Ctrl-C stops a simulation at the next frame.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use granclust_analysis::{
+    CriteriaAccumulator, CriteriaConfig, Frame, Walls, frame_slot, is_caged,
+    local_packing_fractions, voronoi_volumes as tessellate,
+};
+use granclust_dataset::RunConfig;
+use granclust_dataset::run::{RunError, RunOptions, run_point_with};
+use granclust_ml::bundle::{Bundle, Predictor};
+use numpy::{
+    PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The version every record carries (`0.1.0+commit`).
+#[pyfunction]
+fn version() -> &'static str {
+    granclust_dataset::run::VERSION
+}
+
+/// The shipped model bundle and dataset of the repository this package was built from.
+#[pyfunction]
+fn shipped_paths() -> (&'static str, &'static str) {
+    (
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/models"),
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/vipgran-693.csv"),
+    )
+}
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// What [`simulate`] returns: the record as JSON, then the times and positions of the frames.
+type Simulated<'py> = (
+    String,
+    Option<Bound<'py, PyArray1<f64>>>,
+    Option<Bound<'py, PyArray3<f64>>>,
+);
+
+/// Runs one simulation from a RunConfig as JSON; returns the run record as JSON and, when
+/// `frames_every` > 0, the times (F,) and positions (F, N, 3) of every `frames_every`-th frame.
+#[pyfunction]
+#[pyo3(signature = (config_json, threads, frames_every))]
+fn simulate<'py>(
+    py: Python<'py>,
+    config_json: &str,
+    threads: usize,
+    frames_every: u32,
+) -> PyResult<Simulated<'py>> {
+    let cfg: RunConfig = serde_json::from_str(config_json).map_err(value_error)?;
+    let max_threads = 4 * std::thread::available_parallelism().map_or(1, |n| n.get());
+    if threads > max_threads {
+        return Err(value_error(format!(
+            "threads = {threads}: this machine has {} core(s); give 0 (all) to {max_threads}",
+            max_threads / 4
+        )));
+    }
+    let cancel = AtomicBool::new(false);
+    let (mut times, mut positions) = (Vec::new(), Vec::new());
+    let n = cfg.n_particles;
+    let result = py.allow_threads(|| {
+        let mut sink = |t: f64, xyz: [&[f64]; 3]| {
+            times.push(t);
+            for i in 0..xyz[0].len() {
+                positions.extend([xyz[0][i], xyz[1][i], xyz[2][i]]);
+            }
+        };
+        let opts = RunOptions {
+            threads,
+            dump_every: frames_every.max(1),
+            cancel: Some(&cancel),
+            frames: if frames_every > 0 {
+                Some(&mut sink)
+            } else {
+                None
+            },
+            ..RunOptions::default()
+        };
+        run_point_with(&cfg, opts, &mut |_| {
+            // Python's signal handlers run only with the GIL: take it for a moment per frame.
+            if Python::with_gil(|py| py.check_signals()).is_err() {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        })
+    });
+    let record = match result {
+        Ok(r) => r,
+        Err(RunError::Config(m)) => return Err(value_error(m)),
+        Err(RunError::Cancelled(k)) => {
+            return Err(PyKeyboardInterrupt::new_err(format!(
+                "simulation stopped after {k} frames"
+            )));
+        }
+        Err(e) => return Err(PyRuntimeError::new_err(e.to_string())),
+    };
+    let json =
+        serde_json::to_string(&record).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    if frames_every == 0 {
+        return Ok((json, None, None));
+    }
+    let f = times.len();
+    let arr = PyArray1::from_vec(py, positions).reshape([f, n, 3])?;
+    Ok((json, Some(PyArray1::from_vec(py, times)), Some(arr)))
+}
+
+/// Walls from a (6,) array [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] (m).
+fn walls_of(w: &[f64]) -> PyResult<Walls> {
+    match *w {
+        [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] => Ok(Walls {
+            x_lo,
+            x_hi,
+            y_lo,
+            y_hi,
+            z_lo,
+            z_hi,
+        }),
+        _ => Err(value_error(format!(
+            "walls has {} values; give 6: [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] in m",
+            w.len()
+        ))),
+    }
+}
+
+/// Columns x, y, z of an (N, 3) array.
+fn columns(p: &[f64]) -> [Vec<f64>; 3] {
+    let mut c = [Vec::new(), Vec::new(), Vec::new()];
+    for r in p.chunks_exact(3) {
+        for k in 0..3 {
+            c[k].push(r[k]);
+        }
+    }
+    c
+}
+
+/// Bounded Voronoi cell volumes (m³) of one frame: positions (N, 3), radii (N,), walls (6,).
+#[pyfunction]
+fn voronoi_volumes<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    radii: PyReadonlyArray1<'py, f64>,
+    walls: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let shape = positions.shape();
+    if shape[1] != 3 {
+        return Err(value_error(format!(
+            "positions has shape {shape:?}; give (N, 3) in m"
+        )));
+    }
+    let p = positions.as_slice().map_err(value_error)?.to_vec();
+    let r = radii.as_slice().map_err(value_error)?.to_vec();
+    if r.len() != shape[0] {
+        return Err(value_error(format!(
+            "radii has {} values for {} beads",
+            r.len(),
+            shape[0]
+        )));
+    }
+    let w = walls_of(walls.as_slice().map_err(value_error)?)?;
+    let [x, y, z] = columns(&p);
+    let v = py.allow_threads(|| {
+        tessellate(&Frame {
+            time: 0.0,
+            x: &x,
+            y: &y,
+            z: &z,
+            radius: &r,
+            walls: w,
+        })
+    });
+    Ok(PyArray1::from_vec(py, v.map_err(value_error)?))
+}
+
+/// The criteria of a trajectory, as `granclust analyze` computes them from a dump: positions
+/// (F, N, 3) in m, times (F,) in s, radii (N,) in m; `options_json` holds the CriteriaConfig
+/// fields and `cell` (m), `amplitude` (m), `frequency`, `phase_shift` (rad), `transient`,
+/// `tolerance`. Returns the Criteria as JSON, frames analysed and skipped, and the last analysed
+/// frame's Voronoi volumes, local packing fractions and caged flags.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn criteria<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray3<'py, f64>,
+    times: PyReadonlyArray1<'py, f64>,
+    radii: PyReadonlyArray1<'py, f64>,
+    options_json: &str,
+) -> PyResult<(
+    String,
+    usize,
+    usize,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+)> {
+    let o: serde_json::Value = serde_json::from_str(options_json).map_err(value_error)?;
+    let num = |k: &str| {
+        o[k].as_f64()
+            .ok_or_else(|| value_error(format!("option {k} missing")))
+    };
+    let cfg: CriteriaConfig = serde_json::from_value(o["config"].clone()).map_err(value_error)?;
+    let cell = [num("lx")?, num("ly")?, num("lz")?];
+    let (amplitude, frequency, theta) = (num("amplitude")?, num("frequency")?, num("phase_shift")?);
+    let (transient, tolerance) = (num("transient")? as usize, num("tolerance")?);
+    let shape = positions.shape().to_vec();
+    if shape[2] != 3 {
+        return Err(value_error(format!(
+            "positions has shape {shape:?}; give (frames, beads, 3) in m"
+        )));
+    }
+    let (f, n) = (shape[0], shape[1]);
+    let t = times.as_slice().map_err(value_error)?.to_vec();
+    if t.len() != f {
+        return Err(value_error(format!(
+            "times has {} values for {f} frames",
+            t.len()
+        )));
+    }
+    let r = radii.as_slice().map_err(value_error)?.to_vec();
+    if r.len() != n {
+        return Err(value_error(format!(
+            "radii has {} values for {n} beads",
+            r.len()
+        )));
+    }
+    let p = positions.as_slice().map_err(value_error)?.to_vec();
+    let frames = cfg.phases;
+    let out = py.allow_threads(move || -> Result<_, String> {
+        let mut acc = CriteriaAccumulator::new(cfg.clone()).map_err(|e| e.to_string())?;
+        let (mut skipped, mut previous) = (0usize, None::<f64>);
+        let mut last = None;
+        for k in 0..f {
+            let tk = t[k];
+            if let Some(prev) = previous
+                && tk.partial_cmp(&prev) != Some(std::cmp::Ordering::Greater)
+            {
+                return Err(format!(
+                    "frame {k}: non-monotonic time: t = {tk} s does not come after the previous frame's t = {prev} s"
+                ));
+            }
+            previous = Some(tk);
+            let slot = frame_slot(tk, frequency, frames, transient, tolerance).map_err(|d| {
+                format!(
+                    "frame {k}: t = {tk} s is {d:.4} frame intervals away from the frame grid (allowed: {tolerance})"
+                )
+            })?;
+            let Some((period, phase)) = slot else {
+                skipped += 1;
+                continue;
+            };
+            let [x, y, z] = columns(&p[k * n * 3..(k + 1) * n * 3]);
+            let walls = Walls::piston_law(tk, cell, amplitude, frequency, theta);
+            let frame = Frame {
+                time: tk,
+                x: &x,
+                y: &y,
+                z: &z,
+                radius: &r,
+                walls,
+            };
+            acc.add_frame(period, phase, &frame)
+                .map_err(|e| format!("frame {k}, t = {tk} s, period {period}, phase {phase}: {e}"))?;
+            last = Some((x, y, z, walls, tk));
+        }
+        let Some((x, y, z, walls, tk)) = last else {
+            return Err(format!("no frame to analyse ({f} frames, {skipped} in the {transient} transient periods)"));
+        };
+        let analysed = acc.frames();
+        let criteria = acc.finish().map_err(|e| format!("{e} ({f} frames, {skipped} skipped as transient, {analysed} analysed)"))?;
+        let frame = Frame {
+            time: tk,
+            x: &x,
+            y: &y,
+            z: &z,
+            radius: &r,
+            walls,
+        };
+        let volumes = tessellate(&frame).map_err(|e| e.to_string())?;
+        let phi = local_packing_fractions(&frame, &volumes);
+        let caged: Vec<bool> = volumes
+            .iter()
+            .zip(&r)
+            .map(|(v, ri)| is_caged(*ri, *v, cfg.caged_threshold))
+            .collect();
+        let json = serde_json::to_string(&criteria).map_err(|e| e.to_string())?;
+        Ok((json, analysed, skipped, volumes, phi, caged))
+    });
+    let (json, analysed, skipped, volumes, phi, caged) = out.map_err(value_error)?;
+    Ok((
+        json,
+        analysed,
+        skipped,
+        PyArray1::from_vec(py, volumes),
+        PyArray1::from_vec(py, phi),
+        PyArray1::from_vec(py, caged),
+    ))
+}
+
+/// A model bundle with the models `predict` uses (the best of each criterion, or `model`).
+#[pyclass(module = "granclust._granclust")]
+struct Models {
+    bundle: Bundle,
+    predictor: Predictor,
+}
+
+#[pymethods]
+impl Models {
+    #[new]
+    #[pyo3(signature = (path, model=None))]
+    fn new(path: &str, model: Option<&str>) -> PyResult<Self> {
+        let bundle = Bundle::open(path).map_err(value_error)?;
+        let predictor = bundle.predictor(model).map_err(value_error)?;
+        Ok(Self { bundle, predictor })
+    }
+
+    /// The bundle's manifest as JSON.
+    fn manifest_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.bundle.manifest).map_err(value_error)
+    }
+
+    /// Answers for points (P, 3) = (N, A mm, θ/π): the CLI's `predict --json` answers as JSON.
+    fn predict_json(&self, py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<String> {
+        if points.shape()[1] != 3 {
+            return Err(value_error("points must have 3 columns: N, A (mm), θ/π"));
+        }
+        let p: Vec<[f64; 3]> = points
+            .as_slice()
+            .map_err(value_error)?
+            .chunks_exact(3)
+            .map(|r| [r[0], r[1], r[2]])
+            .collect();
+        let answers = py.allow_threads(|| self.predictor.answer(&p));
+        serde_json::to_string(&answers.map_err(value_error)?).map_err(value_error)
+    }
+}
+
+#[pymodule]
+fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add_function(wrap_pyfunction!(shipped_paths, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(voronoi_volumes, m)?)?;
+    m.add_function(wrap_pyfunction!(criteria, m)?)?;
+    m.add_class::<Models>()?;
+    let defaults = PyDict::new(m.py());
+    defaults.set_item("seed", granclust_dataset::DEFAULT_SEED)?;
+    defaults.set_item(
+        "run_config",
+        serde_json::to_string(&RunConfig::default()).map_err(value_error)?,
+    )?;
+    defaults.set_item(
+        "criteria_config",
+        serde_json::to_string(&CriteriaConfig::default()).map_err(value_error)?,
+    )?;
+    m.add("DEFAULTS", defaults)?;
+    Ok(())
+}
