@@ -158,8 +158,8 @@ fn voronoi_volumes<'py>(
             "positions has shape {shape:?}; give (N, 3) in m"
         )));
     }
-    let p = positions.as_slice().map_err(value_error)?.to_vec();
-    let r = radii.as_slice().map_err(value_error)?.to_vec();
+    let p = positions.as_slice().map_err(value_error)?;
+    let r = radii.as_slice().map_err(value_error)?;
     if r.len() != shape[0] {
         return Err(value_error(format!(
             "radii has {} values for {} beads",
@@ -168,14 +168,14 @@ fn voronoi_volumes<'py>(
         )));
     }
     let w = walls_of(walls.as_slice().map_err(value_error)?)?;
-    let [x, y, z] = columns(&p);
+    let [x, y, z] = columns(p);
     let v = py.allow_threads(|| {
         tessellate(&Frame {
             time: 0.0,
             x: &x,
             y: &y,
             z: &z,
-            radius: &r,
+            radius: r,
             walls: w,
         })
     });
@@ -219,21 +219,22 @@ fn criteria<'py>(
         )));
     }
     let (f, n) = (shape[0], shape[1]);
-    let t = times.as_slice().map_err(value_error)?.to_vec();
+    // Borrowed, not copied: the arrays stay alive (and read-only) for the whole call.
+    let t = times.as_slice().map_err(value_error)?;
     if t.len() != f {
         return Err(value_error(format!(
             "times has {} values for {f} frames",
             t.len()
         )));
     }
-    let r = radii.as_slice().map_err(value_error)?.to_vec();
+    let r = radii.as_slice().map_err(value_error)?;
     if r.len() != n {
         return Err(value_error(format!(
             "radii has {} values for {n} beads",
             r.len()
         )));
     }
-    let p = positions.as_slice().map_err(value_error)?.to_vec();
+    let p = positions.as_slice().map_err(value_error)?;
     let frames = cfg.phases;
     let out = py.allow_threads(move || -> Result<_, String> {
         let mut acc = CriteriaAccumulator::new(cfg.clone()).map_err(|e| e.to_string())?;
@@ -265,7 +266,7 @@ fn criteria<'py>(
                 x: &x,
                 y: &y,
                 z: &z,
-                radius: &r,
+                radius: r,
                 walls,
             };
             acc.add_frame(period, phase, &frame)
@@ -282,14 +283,14 @@ fn criteria<'py>(
             x: &x,
             y: &y,
             z: &z,
-            radius: &r,
+            radius: r,
             walls,
         };
         let volumes = tessellate(&frame).map_err(|e| e.to_string())?;
         let phi = local_packing_fractions(&frame, &volumes);
         let caged: Vec<bool> = volumes
             .iter()
-            .zip(&r)
+            .zip(r)
             .map(|(v, ri)| is_caged(*ri, *v, cfg.caged_threshold))
             .collect();
         let json = serde_json::to_string(&criteria).map_err(|e| e.to_string())?;
