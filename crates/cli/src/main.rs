@@ -12,6 +12,7 @@ mod analyze;
 mod bench;
 mod checks;
 mod error;
+mod explorer;
 mod predict;
 mod report;
 mod simulate;

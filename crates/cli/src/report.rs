@@ -129,16 +129,32 @@ pub fn report_study(
             dir.display()
         )));
     }
-    // Full-grid phase maps where the study's model bundle is beside results.json.
+    // Full-grid phase maps where the study's model bundle is beside results.json, and the
+    // interactive explorer with the answer in words.
     let bundle = results
         .parent()
         .and_then(|d| Bundle::open(d).ok())
         .map(BundlePredictor);
+    let dataset_path = dataset.clone().or_else(|| recorded_dataset(&results));
+    let (answer, explorer) = match &bundle {
+        Some(b) => {
+            let data = crate::explorer::explorer_data(&b.0, dataset_path.as_deref())?;
+            let page = granclust_report::write_explorer(&data, out).map_err(classify)?;
+            println!("wrote {}", page.display());
+            (
+                crate::explorer::answer(&data),
+                Some(granclust_report::EXPLORER_FILE.to_string()),
+            )
+        }
+        None => (Vec::new(), None),
+    };
     let input = StudyReportInput {
         results,
         dataset,
         phase_pi,
         commands,
+        answer,
+        explorer,
     };
     let (doc, files) = write_study_report_with(
         &input,
@@ -154,6 +170,18 @@ pub fn report_study(
         doc.figures().count()
     );
     Ok(())
+}
+
+/// The dataset a results.json names (as recorded, else beside it), if it exists.
+fn recorded_dataset(results: &Path) -> Option<PathBuf> {
+    let text = std::fs::read_to_string(results).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let recorded = PathBuf::from(v["dataset"]["path"].as_str()?);
+    if recorded.is_file() {
+        return Some(recorded);
+    }
+    let beside = results.parent()?.join(recorded.file_name()?);
+    beside.is_file().then_some(beside)
 }
 
 /// Maps a report error to a bad-input error (exit 2) when the user's input is at fault.

@@ -44,6 +44,7 @@ fn study_writes_tables_bundle_and_report_that_predict_loads() {
         "results.md",
         "models/manifest.json",
         "report/index.html",
+        "report/explorer.html",
     ] {
         let path = out.join(file);
         assert!(
@@ -54,6 +55,20 @@ fn study_writes_tables_bundle_and_report_that_predict_loads() {
             path.display()
         );
     }
+    // The report opens with the answer and links the explorer, which is one file under 3 MB.
+    let html = std::fs::read_to_string(out.join("report/index.html")).unwrap();
+    let answer = html
+        .find("The answer: phase maps")
+        .expect("an answer section");
+    let first_table = html.find("<table").unwrap_or(usize::MAX);
+    assert!(answer < first_table, "the answer comes before the tables");
+    assert!(html.contains("<a href=\"explorer.html\">"));
+    assert!(
+        std::fs::metadata(out.join("report/explorer.html"))
+            .unwrap()
+            .len()
+            < 3_000_000
+    );
 
     let output = crate::succeed(
         granclust()

@@ -37,6 +37,8 @@ pub struct Section {
     pub heading: String,
     /// Plain-text paragraphs.
     pub paragraphs: Vec<String>,
+    /// Links (text, relative address), one paragraph each, after the paragraphs.
+    pub links: Vec<(String, String)>,
     /// Shell commands, shown as one code block (how to reproduce).
     pub commands: Vec<String>,
     /// Tables.
@@ -87,6 +89,9 @@ impl Document {
             for p in &s.paragraphs {
                 let _ = writeln!(md, "{p}\n");
             }
+            for (text, href) in &s.links {
+                let _ = writeln!(md, "[{text}]({href})\n");
+            }
             if !s.commands.is_empty() {
                 let _ = writeln!(md, "```sh\n{}\n```\n", s.commands.join("\n"));
             }
@@ -136,6 +141,14 @@ impl Document {
             let _ = writeln!(h, "<h2>{}</h2>", escape(&s.heading));
             for p in &s.paragraphs {
                 let _ = writeln!(h, "<p>{}</p>", escape(p));
+            }
+            for (text, href) in &s.links {
+                let _ = writeln!(
+                    h,
+                    "<p><a href=\"{}\">{}</a></p>",
+                    escape(href),
+                    escape(text)
+                );
             }
             if !s.commands.is_empty() {
                 let _ = writeln!(

@@ -115,3 +115,28 @@ fn document_builder<'a>() -> tempfile::Builder<'a, 'a> {
     }
     builder
 }
+
+/// An axis or colour-bar tick label with `decimals` decimals; a value that rounds to zero is a
+/// plain zero ("0.0", not "-0.0"), whatever the sign of the rounding error that brought it.
+pub fn tick_label(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
+}
+
+#[cfg(test)]
+mod tick_tests {
+    use super::tick_label;
+
+    #[test]
+    fn ticks_never_print_minus_zero() {
+        assert_eq!(tick_label(-1e-17, 1), "0.0");
+        assert_eq!(tick_label(-0.0, 3), "0.000");
+        assert_eq!(tick_label(-0.04, 1), "0.0");
+        assert_eq!(tick_label(-0.06, 1), "-0.1");
+        assert_eq!(tick_label(2.5, 0), "2");
+        assert_eq!(tick_label(-3.0, 0), "-3");
+    }
+}

@@ -225,8 +225,8 @@ fn draw_panel<DB: DrawingBackend>(
         .y_desc("amplitude A (mm)")
         .x_labels(6)
         .y_labels(7)
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.1}"))
+        .x_label_formatter(&|v| crate::figure::tick_label(*v, 0))
+        .y_label_formatter(&|v| crate::figure::tick_label(*v, 1))
         .label_style(text(13.0))
         .axis_desc_style(text(14.0))
         .draw()
@@ -235,7 +235,7 @@ fn draw_panel<DB: DrawingBackend>(
         .configure_secondary_axes()
         .x_desc("fill fraction Φ (%)")
         .x_labels(6)
-        .x_label_formatter(&|v| format!("{v:.1}"))
+        .x_label_formatter(&|v| crate::figure::tick_label(*v, 1))
         .label_style(text(13.0))
         .axis_desc_style(text(14.0))
         .draw()
@@ -428,15 +428,7 @@ fn draw_colour_bar<DB: DrawingBackend>(
     .draw(area)
 }
 
-/// A colour-bar tick: three decimals, and a plain "0" rather than "-0.000".
+/// A colour-bar tick: three decimals, never "-0.000".
 fn tick(v: f64) -> String {
-    let s = format!("{v:.3}");
-    if s.trim_start_matches('-')
-        .chars()
-        .all(|c| c == '0' || c == '.')
-    {
-        "0".into()
-    } else {
-        s
-    }
+    crate::figure::tick_label(v, 3)
 }

@@ -71,6 +71,8 @@ impl Figure for ParityData {
             .ctx()?;
         chart
             .configure_mesh()
+            .x_label_formatter(&|v| crate::figure::tick_label(*v, 3))
+            .y_label_formatter(&|v| crate::figure::tick_label(*v, 3))
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style(text(15.0))

@@ -137,8 +137,8 @@ impl Figure for ProfileData {
             .configure_mesh()
             .x_desc("position across the gap (x − x₂)/(x₁ − x₂)")
             .y_desc("packing fraction (dimensionless)")
-            .x_label_formatter(&|v| format!("{v:.1}"))
-            .y_label_formatter(&|v| format!("{v:.2}"))
+            .x_label_formatter(&|v| crate::figure::tick_label(*v, 1))
+            .y_label_formatter(&|v| crate::figure::tick_label(*v, 2))
             .label_style(text(14.0))
             .axis_desc_style(text(16.0))
             .draw()
@@ -183,8 +183,8 @@ impl Figure for ProfileData {
             .disable_mesh()
             .x_desc("phase ψ / π")
             .y_desc("position across the gap (x − x₂)/(x₁ − x₂)")
-            .x_label_formatter(&|v| format!("{v:.1}"))
-            .y_label_formatter(&|v| format!("{v:.1}"))
+            .x_label_formatter(&|v| crate::figure::tick_label(*v, 1))
+            .y_label_formatter(&|v| crate::figure::tick_label(*v, 1))
             .label_style(text(14.0))
             .axis_desc_style(text(16.0))
             .draw()
@@ -226,7 +226,7 @@ impl Figure for ProfileData {
             max: vmax,
             label: "packing fraction (dimensionless)",
             colour: &|v| viridis(v, 0.0, vmax),
-            tick: &|v| format!("{v:.2}"),
+            tick: &|v| crate::figure::tick_label(v, 2),
             marks: vec![],
             ends: ("", ""),
         }

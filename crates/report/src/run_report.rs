@@ -71,6 +71,7 @@ pub fn write_run_report(
             fmt(run.wall_seconds, 1),
             fmt(run.fill_fraction, 4)
         )],
+        links: Vec::new(),
         commands,
         tables: vec![Table {
             caption: "Clustering criteria (SPEC §2)".into(),

@@ -151,8 +151,8 @@ impl Snapshot {
             .disable_mesh()
             .x_desc("x (mm), excitation axis")
             .y_desc(t_label)
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
+            .x_label_formatter(&|v| crate::figure::tick_label(*v, 0))
+            .y_label_formatter(&|v| crate::figure::tick_label(*v, 0))
             .label_style(text(13.0))
             .axis_desc_style(text(15.0))
             .draw()
@@ -210,7 +210,7 @@ fn draw_packing_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> DrawRe
         max: PACKING_SCALE_MAX,
         label: "local packing fraction (bead / Voronoi cell volume)",
         colour: &|v| viridis(v, 0.0, PACKING_SCALE_MAX),
-        tick: &|v| format!("{v:.2}"),
+        tick: &|v| crate::figure::tick_label(v, 2),
         marks: vec![(T_CAGED, WHITE)],
         ends: ("", ""),
     }

@@ -91,6 +91,11 @@ pub struct StudyReportInput {
     pub phase_pi: f64,
     /// The commands that reproduce the study, shown in the report.
     pub commands: Vec<String>,
+    /// The answer a reader came for, in words (where the boundary lies), shown first beside
+    /// the phase maps of the models' training split.
+    pub answer: Vec<String>,
+    /// A link to the interactive explorer (relative address), shown with the answer.
+    pub explorer: Option<String>,
 }
 
 /// Predictions of fitted models on arbitrary points, for full-grid phase maps (the binary
@@ -178,17 +183,47 @@ pub fn write_study_report_with(
         .push("To reproduce: run the commands below (the study, then this report).".into());
     doc.sections.push(overview);
 
+    let mut answer = Section {
+        heading: format!("The answer: phase maps at θ = {:.3}π", input.phase_pi),
+        paragraphs: input.answer.clone(),
+        ..Default::default()
+    };
+    if let Some(href) = &input.explorer {
+        answer.links.push((
+            "Interactive phase diagram: slide θ, switch criterion and model, read a prediction \
+             under the pointer"
+                .into(),
+            href.clone(),
+        ));
+    }
     for criterion in &study.criteria {
         for split in &criterion.splits {
-            doc.sections.push(split_section(
+            let section = split_section(
                 criterion,
                 split,
                 rows.as_deref(),
                 input.phase_pi,
                 &figures_dir,
                 predictor,
-            )?);
+            )?;
+            // The map of the split the shipped models were trained on leads the report.
+            if split.split == "interpolation" {
+                answer.figures.extend(
+                    section
+                        .figures
+                        .iter()
+                        .filter(|f| f.caption.starts_with("Phase diagram"))
+                        .map(|f| FigureEntry {
+                            caption: format!("{}: {}", criterion.criterion, f.caption),
+                            files: f.files.clone(),
+                        }),
+                );
+            }
+            doc.sections.push(section);
         }
+    }
+    if !answer.figures.is_empty() || !answer.paragraphs.is_empty() {
+        doc.sections.insert(0, answer);
     }
     let files = doc.write(out)?;
     Ok((doc, files))

@@ -84,6 +84,8 @@ fn study_report_links_every_figure_it_lists_and_embeds_every_png() {
         dataset: None,
         phase_pi: 1.0,
         commands: vec!["granclust report --results study --out report".into()],
+        answer: vec![],
+        explorer: None,
     };
     let (doc, files) = write_study_report(&input, &out).unwrap();
     let html = std::fs::read_to_string(&files.html).unwrap();
@@ -223,6 +225,8 @@ fn study_report_rejects_a_file_that_is_not_results_json() {
         dataset: None,
         phase_pi: 1.0,
         commands: vec![],
+        answer: vec![],
+        explorer: None,
     };
     let err = write_study_report(&input, &dir.path().join("out")).unwrap_err();
     assert!(err.is_bad_input(), "{err}");
@@ -261,6 +265,8 @@ fn phase_map_uses_full_grid_predictions_where_the_predictor_has_them() {
         dataset: None,
         phase_pi: 1.0,
         commands: vec![],
+        answer: vec![],
+        explorer: None,
     };
     let out = dir.path().join("report");
     let (doc, _) = write_study_report_with(&input, &out, Some(&ShiftedField)).unwrap();
@@ -295,6 +301,8 @@ fn study_report_reads_a_real_results_json_of_granclust_study() {
         dataset: Some(dataset),
         phase_pi: 1.0,
         commands: vec![],
+        answer: vec![],
+        explorer: None,
     };
     let (doc, files) = write_study_report(&input, dir.path()).unwrap();
     let stems: Vec<String> = doc

@@ -1,0 +1,166 @@
+//! The data of `explorer.html` and the report's answer, from a model bundle: every value is
+//! what `granclust predict` prints at that point (the bundle's best regressor and classifier of
+//! each criterion, through the same `Predictor::answer`).
+
+use std::path::Path;
+
+use granclust_ml::bundle::{Answer, Bundle};
+use granclust_report::{
+    ExplorerCriterion, ExplorerData, ExplorerModel, ExplorerRun, criterion_scale,
+};
+
+/// θ/π nodes of the page: 0, 1/32, …, 1 (33 values).
+const THETA_NODES: usize = 33;
+/// A nodes (mm): 2.0 to 5.0 in steps of 0.125 (the dataset's 7 values among them).
+const A_NODES: usize = 25;
+
+/// N nodes: the dataset grid's 11 values `floor(1834 + i·380.9)` and the rounded midpoints.
+fn n_nodes() -> Vec<f64> {
+    (0..21)
+        .map(|k| (1834.0 + k as f64 * 380.9 / 2.0 + 1e-9).floor())
+        .collect()
+}
+
+/// The page's data: the bundle's predictions on the nodes, and the dataset's runs.
+pub fn explorer_data(bundle: &Bundle, dataset: Option<&Path>) -> anyhow::Result<ExplorerData> {
+    let n = n_nodes();
+    let a: Vec<f64> = (0..A_NODES).map(|j| 2.0 + 0.125 * j as f64).collect();
+    let theta: Vec<f64> = (0..THETA_NODES)
+        .map(|k| k as f64 / (THETA_NODES - 1) as f64)
+        .collect();
+    let mut points = Vec::with_capacity(n.len() * a.len() * theta.len());
+    for &t in &theta {
+        for &aj in &a {
+            for &ni in &n {
+                points.push([ni, aj, t]);
+            }
+        }
+    }
+    let predictor = bundle
+        .predictor(None)
+        .map_err(|e| anyhow::anyhow!("explorer: {e}"))?;
+    let answers: Vec<Answer> = predictor
+        .answer(&points)
+        .map_err(|e| anyhow::anyhow!("explorer: {e}"))?;
+    let mut criteria = Vec::new();
+    for (k, entry) in bundle.manifest.criteria.iter().enumerate() {
+        let id = entry.criterion.id();
+        let scale = criterion_scale(id);
+        let name = |list: &[granclust_ml::bundle::ModelEntry], m: &str| {
+            list.iter()
+                .find(|e| e.id == m)
+                .map_or(m.to_string(), |e| e.name.clone())
+        };
+        let pick = |f: &dyn Fn(&granclust_ml::bundle::CriterionAnswer) -> f64| -> Vec<f64> {
+            answers.iter().map(|ans| f(&ans.criteria[k])).collect()
+        };
+        criteria.push(ExplorerCriterion {
+            id: id.into(),
+            symbol: scale.symbol.clone(),
+            threshold: scale.threshold,
+            cluster_above: scale.cluster_above,
+            domain: entry.domain,
+            models: vec![
+                ExplorerModel {
+                    id: entry.best_regressor.clone(),
+                    name: name(&entry.regressors, &entry.best_regressor),
+                    kind: "regressor".into(),
+                    values: pick(&|c| c.predicted),
+                },
+                ExplorerModel {
+                    id: entry.best_classifier.clone(),
+                    name: name(&entry.classifiers, &entry.best_classifier),
+                    kind: "classifier".into(),
+                    values: pick(&|c| c.p_cluster),
+                },
+            ],
+        });
+    }
+    let runs = match dataset.map(granclust_dataset::protocol::read_dataset) {
+        Some(Ok(rows)) => rows
+            .iter()
+            .map(|r| ExplorerRun {
+                x: [r.n_particles as f64, r.amplitude_mm, r.phase_shift_pi],
+                values: criteria
+                    .iter()
+                    .map(|c| match c.id.as_str() {
+                        "ks" => r.delta_min.unwrap_or(f64::NAN),
+                        "caging" => r.phi_caged.unwrap_or(f64::NAN),
+                        _ => f64::NAN,
+                    })
+                    .collect(),
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    let d = &bundle.manifest.dataset;
+    Ok(ExplorerData {
+        title: "granclust phase-diagram explorer".into(),
+        source: format!(
+            "Predictions of the model bundle {} (trained on {}, {} rows), granclust {}; the \
+             values under the pointer are those `granclust predict` prints at the node.",
+            bundle.dir.display(),
+            d.path,
+            d.rows,
+            granclust_dataset::run::VERSION
+        ),
+        n,
+        a,
+        theta,
+        fill: [1e-3, 0.040, 0.030, 0.030],
+        criteria,
+        runs,
+    })
+}
+
+/// Where each criterion's boundary lies at the last θ node (θ = π), in words: the N at which
+/// the best regressor crosses the threshold at A = 2, 3, 4 and 5 mm (linear between nodes).
+pub fn answer(data: &ExplorerData) -> Vec<String> {
+    let (nn, na) = (data.n.len(), data.a.len());
+    let it = data.theta.len() - 1;
+    let mut out = Vec::new();
+    for c in &data.criteria {
+        let Some(reg) = c.models.iter().find(|m| m.kind == "regressor") else {
+            continue;
+        };
+        let cluster = |v: f64| {
+            if c.cluster_above {
+                v > c.threshold
+            } else {
+                v < c.threshold
+            }
+        };
+        let mut parts = Vec::new();
+        for target in [2.0, 3.0, 4.0, 5.0] {
+            let Some(j) = data.a.iter().position(|&a| (a - target).abs() < 1e-9) else {
+                continue;
+            };
+            let v = |i: usize| reg.values[(it * na + j) * nn + i];
+            let crossing = (0..nn - 1).find(|&i| cluster(v(i)) != cluster(v(i + 1)));
+            parts.push(match crossing {
+                Some(i) => {
+                    let f = (c.threshold - v(i)) / (v(i + 1) - v(i));
+                    let n = data.n[i] + f * (data.n[i + 1] - data.n[i]);
+                    let side = if cluster(v(i + 1)) {
+                        "cluster above"
+                    } else {
+                        "gas above"
+                    };
+                    format!("N ≈ {n:.0} at A = {target} mm ({side})")
+                }
+                None if cluster(v(0)) => format!("cluster at every N at A = {target} mm"),
+                None => format!("gas at every N at A = {target} mm"),
+            });
+        }
+        out.push(format!(
+            "{} ({}, {} = {} is the boundary): at θ = {}π the boundary lies at {}.",
+            c.id,
+            reg.name,
+            c.symbol,
+            c.threshold,
+            data.theta[it],
+            parts.join("; ")
+        ));
+    }
+    out
+}
