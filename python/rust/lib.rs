@@ -329,8 +329,14 @@ impl Models {
         serde_json::to_string(&self.bundle.manifest).map_err(value_error)
     }
 
-    /// Answers for points (P, 3) = (N, A mm, θ/π): the CLI's `predict --json` answers as JSON.
-    fn predict_json(&self, py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<String> {
+    /// Answers for points (P, 3) = (N, A mm, θ/π), the CLI's `predict` answers as columns:
+    /// per criterion `{c}_{target}`, `{c}_p_cluster`, `{c}_state_from_regressor`,
+    /// `{c}_state_from_classifier`, and `warnings` (a list per point).
+    fn predict_columns<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         if points.shape()[1] != 3 {
             return Err(value_error("points must have 3 columns: N, A (mm), θ/π"));
         }
@@ -340,8 +346,44 @@ impl Models {
             .chunks_exact(3)
             .map(|r| [r[0], r[1], r[2]])
             .collect();
-        let answers = py.allow_threads(|| self.predictor.answer(&p));
-        serde_json::to_string(&answers.map_err(value_error)?).map_err(value_error)
+        let answers = py
+            .allow_threads(|| self.predictor.answer(&p))
+            .map_err(value_error)?;
+        let out = PyDict::new(py);
+        for (k, part) in self.predictor.parts.iter().enumerate() {
+            let c = part.entry.criterion.id();
+            let col = |f: &dyn Fn(&granclust_ml::bundle::CriterionAnswer) -> f64| {
+                answers
+                    .iter()
+                    .map(|a| f(&a.criteria[k]))
+                    .collect::<Vec<f64>>()
+            };
+            let text = |f: &dyn Fn(&granclust_ml::bundle::CriterionAnswer) -> &str| {
+                answers
+                    .iter()
+                    .map(|a| f(&a.criteria[k]).to_string())
+                    .collect::<Vec<String>>()
+            };
+            out.set_item(
+                format!("{c}_{}", part.entry.target),
+                PyArray1::from_vec(py, col(&|a| a.predicted)),
+            )?;
+            out.set_item(
+                format!("{c}_p_cluster"),
+                PyArray1::from_vec(py, col(&|a| a.p_cluster)),
+            )?;
+            out.set_item(
+                format!("{c}_state_from_regressor"),
+                text(&|a| &a.state_from_regressor),
+            )?;
+            out.set_item(
+                format!("{c}_state_from_classifier"),
+                text(&|a| &a.state_from_classifier),
+            )?;
+        }
+        let warnings: Vec<Vec<String>> = answers.into_iter().map(|a| a.warnings).collect();
+        out.set_item("warnings", warnings)?;
+        Ok(out)
     }
 }
 

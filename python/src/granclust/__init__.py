@@ -220,20 +220,13 @@ class Models:
             n, a, p = n_particles, amplitude_mm, phase_pi
         n, a, p = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (n, a, p)))
         points = np.ascontiguousarray(np.stack([n.ravel(), a.ravel(), p.ravel()], axis=1))
-        answers = json.loads(self._models.predict_json(points))
         out = {
             "n_particles": points[:, 0].copy(),
             "amplitude_mm": points[:, 1].copy(),
             "phase_shift_pi": points[:, 2].copy(),
         }
-        for i, c in enumerate(answers[0]["criteria"] if answers else []):
-            name = c["criterion"]
-            column = lambda key: [ans["criteria"][i][key] for ans in answers]  # noqa: E731
-            out[f"{name}_{c['target']}"] = np.array(column("predicted"), dtype=float)
-            out[f"{name}_p_cluster"] = np.array(column("p_cluster"), dtype=float)
-            out[f"{name}_state_from_regressor"] = np.array(column("state_from_regressor"))
-            out[f"{name}_state_from_classifier"] = np.array(column("state_from_classifier"))
-        out["warnings"] = [ans["warnings"] for ans in answers]
+        for key, column in self._models.predict_columns(points).items():
+            out[key] = column if key == "warnings" or isinstance(column, np.ndarray) else np.array(column)
         if frame_in is not None and _is_dataframe(frame_in):
             import pandas as pd
 
