@@ -1,0 +1,120 @@
+//! The list build of a step: binning, the renumbering of the storage in cell order, the
+//! Verlet list, the blocks of the two passes and the gap sort of the pairs.
+
+use super::World;
+use super::step::top_two;
+
+/// Blocks of beads per worker thread in the parallel loops. One block per thread keeps
+/// each thread on the same part of the arrays at every step (its own cache), and it was
+/// the fastest at N = 5643 on 2 cores (`cluster_profile`, THREADS=2, five interleaved
+/// runs): 1.17× (clustered state) and 1.05× (gas) the throughput of 4 blocks per thread,
+/// 1.01× and 1.04× that of 2.
+const BLOCKS_PER_THREAD: usize = 1;
+
+/// The storage is renumbered in cell order at every `RENUMBER_EVERY`-th list build. The
+/// renumbering copies about 2 MB at N = 5643; doing it at one build in 16 instead of every
+/// build measured 1.03× (gas) and 1.09× (clustered state) the throughput at 2 threads
+/// (`cluster_profile`, five interleaved runs; 1 in 4: 1.03× and 1.06×).
+const RENUMBER_EVERY: u64 = 16;
+
+impl World {
+    /// Bins the beads, renumbers the storage in cell order (at one build in
+    /// [`RENUMBER_EVERY`]), and builds the list.
+    pub(super) fn rebuild(&mut self) {
+        let cutoff = 2.0 * self.k.r + self.k.skin;
+        let n = self.len();
+        for (i, p) in self.pos3.iter().enumerate() {
+            for c in 0..3 {
+                self.list_pos[c][i] = p[c];
+            }
+        }
+        let [x, y, z] = &self.list_pos;
+        self.grid.bin(x, y, z);
+        // Stored bead k becomes the k-th of the cell order. Inside a step the look-ahead
+        // buffers are stale, but between steps (`rebuild_neighbours`) they hold x(t + δt)
+        // and v(t + δt/2): they move too. The `in_contact` flags are all clear here.
+        // Renumbering moves every per-bead array; a bead moves about a skin between two
+        // builds, so the order stays nearly as local for a few builds (the results do
+        // not depend on the storage order).
+        if self.rebuilds.is_multiple_of(RENUMBER_EVERY) {
+            let order = self.grid.cell_order().to_vec();
+            fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+                *v = order.iter().map(|&o| v[o as usize]).collect();
+            }
+            // The arrays are independent: one task each, on the pool.
+            let order = &order;
+            rayon::scope(|sc| {
+                sc.spawn(|_| permute(&mut self.pos3, order));
+                sc.spawn(|_| permute(&mut self.pos3_next, order));
+                sc.spawn(|_| permute(&mut self.half, order));
+                sc.spawn(|_| permute(&mut self.half_next, order));
+                sc.spawn(|_| permute(&mut self.wall_hist, order));
+                sc.spawn(|_| permute(&mut self.wall_touch, order));
+                sc.spawn(|_| permute(&mut self.id, order));
+                for a in self.vel_store.iter_mut().chain(self.list_pos.iter_mut()) {
+                    sc.spawn(move |_| permute(a, order));
+                }
+            });
+            for (k, &g) in self.id.iter().enumerate() {
+                self.slot[g as usize] = k as u32;
+            }
+            self.grid.renumber_in_cell_order();
+        }
+        let [x, y, z] = &self.list_pos;
+        self.list.rebuild(&self.grid, x, y, z, &self.id, cutoff);
+        for i in 0..n {
+            self.x_ref[i] = self.pos3[i];
+        }
+        // The displacements of the look-ahead x(t + δt) from the new reference: between
+        // steps (`rebuild_neighbours`) the next step's rebuild test and pair count need
+        // them; inside a step the force pass that follows overwrites them.
+        self.next_disp2 = self
+            .pos3_next
+            .iter()
+            .zip(&self.x_ref)
+            .fold([0.0f64; 2], |m, (q, r)| {
+                let d2 = (q[0] - r[0]).powi(2) + (q[1] - r[1]).powi(2) + (q[2] - r[2]).powi(2);
+                top_two(m, d2)
+            });
+        // A margin far above the rounding of the distances and of the displacement test.
+        let reach = self.k.r + self.k.skin * (1.0 + 1e-9) + 1e-12;
+        let walls = self.wall_state(self.time()).pos;
+        for (flag, p) in self.near_fixed.iter_mut().zip(&self.pos3) {
+            let far = p[1] - walls[2] > reach
+                && walls[3] - p[1] > reach
+                && p[2] - walls[4] > reach
+                && walls[5] - p[2] > reach;
+            *flag = u8::from(!far);
+        }
+        // Blocks balanced on beads + list entries.
+        let n = self.len();
+        let nb = (self.setup.threads() * BLOCKS_PER_THREAD).clamp(1, n.max(1));
+        let total = n + self.list.j.len();
+        let mut blocks = vec![0usize];
+        let mut i = 0usize;
+        for b in 1..nb {
+            let target = total * b / nb;
+            while i < n && i + self.list.start[i] as usize <= target {
+                i += 1;
+            }
+            blocks.push(i.max(*blocks.last().unwrap_or(&0)));
+        }
+        blocks.push(n);
+        self.blocks = blocks;
+        // The pair pass has blocks of its own, of equal numbers of pairs (a pair's work
+        // does not depend on which block holds it), each sorted by gap.
+        let pairs = self.list.pairs.len();
+        let [x, y, z] = &self.list_pos;
+        self.list.sort_by_gap(
+            x,
+            y,
+            z,
+            2.0 * self.k.r,
+            self.k.skin,
+            (0..=nb).map(|b| pairs * b / nb).collect(),
+        );
+        self.moved = 0.0;
+        self.checked = usize::MAX;
+        self.rebuilds += 1;
+    }
+}

@@ -1,0 +1,226 @@
+//! [`World`]: owns the whole state (structure of arrays) and advances it with velocity
+//! Verlet, translation and rotation. A step (`step.rs`, [`World::advance`]) is:
+//!
+//! 1. the list build (`build.rs`) when the two largest displacements since the last one
+//!    add up to more than the skin;
+//! 2. the pair pass (`pair_pass.rs`): every touching pair's force and torque at x(t) from
+//!    v(t − δt/2), ω(t − δt/2) and its tangential history;
+//! 3. the bead pass (`bead_pass.rs`): each bead sums its pairs and the six walls (the
+//!    pistons in closed form), then the kick to v(t), the kick to v(t + δt/2) and the drift
+//!    to x(t + δt).
+//!
+//! The bead state, its construction and its public views are in `state.rs`; what the
+//! step does not need (energies, overlaps, the pair forces for Newton's third law, the
+//! diagnosis of an unstable bead, the dump) in `diagnostics.rs`.
+//!
+//! **Determinism**: each bead sums its own forces, over its own neighbour row sorted by
+//! id, then the six walls, in a fixed order; a pair force is always evaluated with the
+//! lower id as body a, so F_ij = −F_ji bit for bit. Results are therefore bit-identical
+//! for any thread count, any Verlet skin, any storage order (the engine renumbers its
+//! arrays in cell order at each list build, see `World::pos3`) and any machine with
+//! IEEE-754 f64 (no fused multiply-add is requested).
+
+/// The read-only context of the force pass, [`ForceCtx`], from world `$w`'s fields: a
+/// macro, so that it borrows only the fields it names and leaves the pair arrays free
+/// for the pair pass's `&mut` blocks.
+macro_rules! force_ctx {
+    ($w:expr, $walls:expr, $initial:expr, $pair_out:expr, $touching:expr) => {
+        ForceCtx {
+            k: $w.k,
+            step: $w.step,
+            walls: $walls,
+            initial: $initial,
+            store_vel: false,
+            id: &$w.id,
+            pos3: &$w.pos3,
+            half: &$w.half,
+            x_ref: &$w.x_ref,
+            near_fixed: &$w.near_fixed,
+            start: &$w.list.start,
+            upper: &$w.list.upper,
+            pair: &$w.list.pair,
+            pairs: &$w.list.pairs,
+            pair_out: $pair_out,
+            touching: $touching,
+            in_contact: &$w.in_contact,
+        }
+    };
+}
+
+mod bead_pass;
+mod build;
+mod diagnostics;
+mod pair_pass;
+mod state;
+mod step;
+
+pub use diagnostics::Overlap;
+
+use std::sync::atomic::AtomicBool;
+
+use crate::config::SimSetup;
+use crate::contact::{ContactLaw, PairConstants};
+use crate::neighbours::{CellGrid, VerletList};
+
+/// Default largest overlap, as a fraction of d, before a step is declared unstable
+/// (the run's own limit is [`crate::SimConfig::max_overlap_fraction`]).
+pub const MAX_OVERLAP_FRACTION: f64 = crate::config::DEFAULT_MAX_OVERLAP_FRACTION;
+
+/// Moment of inertia of a solid sphere, I = (2/5) m R².
+pub const SPHERE_INERTIA_FACTOR: f64 = 0.4;
+
+/// Names of the six walls, in the order of [`World::walls`].
+pub const WALL_NAMES: [&str; 6] = [
+    "left piston",
+    "right piston",
+    "wall y-",
+    "wall y+",
+    "wall z-",
+    "wall z+",
+];
+
+/// The simulated cell: beads, walls, neighbour list and contact history.
+pub struct World {
+    setup: SimSetup,
+    pool: std::sync::Arc<rayon::ThreadPool>,
+    step: u64,
+    /// Positions x(t) (m) as three arrays in id order, for readers ([`World::x`]):
+    /// copied from `pos3` at the end of every [`World::advance`]. The force pass neither
+    /// reads nor writes it. (The step is bound by
+    /// memory traffic on the 2-core machine: writing x and v once per `advance` instead
+    /// of every step measured 1.14–1.16× the throughput of `granclust bench` at
+    /// N = 5643, bit-identical results.)
+    pos: [Vec<f64>; 3],
+    /// x(t), one [x, y, z] per bead in storage order: what the force pass reads (a
+    /// neighbour's position comes from one cache line instead of three arrays).
+    ///
+    /// **Storage order.** Every per-bead array of the step (`pos3`, `half`, the wall
+    /// histories, `vel_store`, …) is in storage order, which each list build renumbers
+    /// in cell order, so that a bead's neighbours sit near it in memory and a worker
+    /// thread's block is a compact region of the cell. Bead k of the storage order is
+    /// bead `id[k]` of the public arrays. Nothing of the physics depends on the storage
+    /// order: a bead sums its pairs in the order of their ids and a pair is evaluated
+    /// with the lower id as body a, as before the renumbering.
+    pos3: Vec<[f64; 3]>,
+    /// x(t + δt), one [x, y, z] per bead, written by the force pass.
+    pos3_next: Vec<[f64; 3]>,
+    /// Velocities and spins at time() (m/s, rad/s), id order: vx, vy, vz, ωx, ωy, ωz.
+    /// Copied from `vel_store` at the end of each [`World::advance`].
+    vel: [Vec<f64>; 6],
+    /// The same in storage order, written by the last step of each advance only (the
+    /// integration itself reads `half`).
+    vel_store: [Vec<f64>; 6],
+    /// The id of each stored bead (its index in the public arrays).
+    id: Vec<u32>,
+    /// The storage index of each id.
+    slot: Vec<u32>,
+    /// Positions in storage order as three arrays, for the list build (scratch).
+    list_pos: [Vec<f64>; 3],
+    /// v(t − δt/2), ω(t − δt/2): the velocities the contacts at t see.
+    half: Vec<[f64; 6]>,
+    /// v(t + δt/2), ω(t + δt/2), written by the force pass.
+    half_next: Vec<[f64; 6]>,
+    /// Tangential history against each of the six walls (m).
+    wall_hist: Vec<[[f64; 3]; 6]>,
+    /// Bit w set while bead i touches wall w.
+    wall_touch: Vec<u8>,
+    radius: Vec<f64>,
+    /// Bead i is in at least one touching pair at this step: set by the pair pass (for
+    /// both beads, from any block: a monotone flag, so the outcome does not depend on
+    /// the order), read and cleared by the force pass, which skips the scan of the
+    /// neighbour row of a bead without contacts.
+    in_contact: Vec<AtomicBool>,
+    list: VerletList,
+    grid: CellGrid,
+    x_ref: Vec<[f64; 3]>,
+    /// 1 when bead i may touch a fixed wall (y or z) before the next list build: it was
+    /// within R + skin of one at the last build (a bead moves less than the skin between
+    /// builds), 0 otherwise.
+    near_fixed: Vec<u8>,
+    blocks: Vec<usize>,
+    /// The pairs that the pair pass tests, [`VerletList::checked_bounds`] of `checked`:
+    /// block b's are `up_blocks[2b]..up_blocks[2b + 1]`.
+    up_blocks: Vec<usize>,
+    /// The leading gap bins of each block that the pair pass tests
+    /// ([`VerletList::bins_within`] of `moved`).
+    checked: usize,
+    /// The largest sum of the two largest displacements since the last list build (m):
+    /// no pair's two beads have moved more in all.
+    moved: f64,
+    rebuilds: u64,
+    /// The two largest squared displacements of x(t + δt) since the last list build,
+    /// largest first (m²).
+    next_disp2: [f64; 2],
+    k: Kernel,
+}
+
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World")
+            .field("n", &self.len())
+            .field("step", &self.step)
+            .field("dt", &self.k.dt)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Constants of the force kernel.
+#[derive(Debug, Clone, Copy)]
+struct Kernel {
+    dt: f64,
+    r: f64,
+    inv_m: f64,
+    inv_i: f64,
+    mass: f64,
+    gravity: [f64; 3],
+    pp: PairConstants,
+    pw: PairConstants,
+    law: ContactLaw,
+    max_overlap: f64,
+    max_overlap_fraction: f64,
+    /// Impact speeds reaching `max_overlap`, bead–bead and bead–wall (m/s).
+    limit_speed_pp: f64,
+    limit_speed_pw: f64,
+    skin: f64,
+}
+
+/// Walls at one instant: positions [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] (m) and the
+/// x velocities of the two pistons (m/s).
+#[derive(Debug, Clone, Copy)]
+struct WallState {
+    pos: [f64; 6],
+    v_lo: f64,
+    v_hi: f64,
+}
+
+#[inline(always)]
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Read-only context of the force pass.
+struct ForceCtx<'a> {
+    k: Kernel,
+    step: u64,
+    walls: WallState,
+    initial: bool,
+    /// Write v(t) into `vel_store` (the last step of an advance).
+    store_vel: bool,
+    /// The id of each stored bead.
+    id: &'a [u32],
+    pos3: &'a [[f64; 3]],
+    half: &'a [[f64; 6]],
+    x_ref: &'a [[f64; 3]],
+    near_fixed: &'a [u8],
+    start: &'a [u32],
+    upper: &'a [u32],
+    pair: &'a [u32],
+    pairs: &'a [[u32; 2]],
+    pair_out: &'a [[f64; 6]],
+    touching: &'a [bool],
+    in_contact: &'a [AtomicBool],
+}
