@@ -1,11 +1,13 @@
 //! `granclust bench`: engine throughput in particle-steps per second, for the
-//! VIP-Gran cell at the default (auto) δt, from a fresh random insertion.
+//! VIP-Gran cell at the default (auto) δt, from a fresh random insertion, or (`--state`)
+//! from a saved bead state such as the clustered state, which `--save-state` writes after
+//! a measurement from insertion.
 
 use std::process::ExitCode;
 use std::time::Instant;
 
 use granclust_dataset::host::{CpuTicks, HostCpu};
-use granclust_dem::{SimConfig, World};
+use granclust_dem::{SimConfig, World, read_state};
 
 use crate::error::bad_input;
 
@@ -32,6 +34,19 @@ pub struct Args {
     /// Print one JSON object per measurement instead of a table.
     #[arg(long)]
     json: bool,
+    /// Measure from this bead state (`granclust_dem::state_file`, format 1) instead of an
+    /// insertion: N is the file's, t = 0, contact histories relaxed, and `--warmup-steps`
+    /// untimed steps before the measured periods.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["particles", "save_state"])]
+    state: Option<std::path::PathBuf>,
+    /// Untimed steps before the measurement from `--state` (the contacts rebuild their
+    /// tangential springs).
+    #[arg(long, default_value_t = 200, requires = "state")]
+    warmup_steps: u64,
+    /// After the measurement from insertion, write the final state there (one N only),
+    /// e.g. the clustered state after `--periods 30`.
+    #[arg(long, value_name = "FILE")]
+    save_state: Option<std::path::PathBuf>,
 }
 
 fn load_average() -> String {
@@ -47,9 +62,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.periods
         )));
     }
+    if args.save_state.is_some() && args.particles.len() != 1 {
+        return Err(bad_input(format!(
+            "--save-state needs one --particles value, not {}; e.g. --particles 5643",
+            args.particles.len()
+        )));
+    }
+    let state = match &args.state {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                bad_input(format!(
+                    "cannot read the state file {}: {e}",
+                    path.display()
+                ))
+            })?;
+            let s = read_state(&text)
+                .map_err(|e| bad_input(format!("state file {}: {e}", path.display())))?;
+            Some(s)
+        }
+        None => None,
+    };
+    let sizes = match &state {
+        Some(s) => vec![s.pos.len()],
+        None => args.particles.clone(),
+    };
     // Validate every size first: bad input fails before any output.
-    let mut setups = Vec::with_capacity(args.particles.len());
-    for &n in &args.particles {
+    let mut setups = Vec::with_capacity(sizes.len());
+    for &n in &sizes {
         let mut cfg = SimConfig::vipgran(
             n,
             args.amplitude_mm * 1e-3,
@@ -60,6 +99,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         setups.push((n, cfg.validate().map_err(bad_input)?));
     }
     if !args.json {
+        if let Some(path) = &args.state {
+            println!(
+                "from the state {} (t = 0, contact histories relaxed, {} untimed steps first)",
+                path.display(),
+                args.warmup_steps
+            );
+        }
         println!(
             "{:>6} {:>8} {:>12} {:>9} {:>10} {:>9} {:>14}  {:>16}  load (1/5/15 min)",
             "N",
@@ -78,7 +124,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .max(1.0) as u64;
         let dt = setup.dt();
         let threads = setup.threads();
-        let mut world = World::new(setup).map_err(bad_input)?;
+        let mut world = match &state {
+            Some(s) => {
+                let mut w = World::from_state(setup, &s.pos, &s.vel, &s.spin).map_err(bad_input)?;
+                w.advance(args.warmup_steps)?;
+                w
+            }
+            None => World::new(setup).map_err(bad_input)?,
+        };
         let before = load_average();
         let ticks = CpuTicks::now();
         let t0 = Instant::now();
@@ -87,6 +140,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let share = HostCpu::since(ticks);
         let rate = n as f64 * steps as f64 / wall;
         let load = format!("{before} -> {}", load_average());
+        if let Some(path) = &args.save_state {
+            let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+            granclust_dem::write_state(&world, &mut f)?;
+            std::io::Write::flush(&mut f)?;
+        }
+        let from = args
+            .state
+            .as_ref()
+            .map_or_else(|| "insertion".to_string(), |p| p.display().to_string());
         if args.json {
             println!(
                 "{}",
@@ -95,6 +157,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     "periods": args.periods, "wall_seconds": wall,
                     "rebuilds": world.rebuild_count(), "particle_steps_per_second": rate,
                     "load_average": load, "host_cpu_percent": share,
+                    "from": from, "contacts": world.contact_count(),
                 })
             );
         } else {

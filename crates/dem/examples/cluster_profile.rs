@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release -p granclust-dem --example cluster_profile -- save STATE PERIODS
 //!     run PERIODS periods from the seeded insertion (a cluster forms) and write the
-//!     state (x y z vx vy vz ωx ωy ωz per line, SI) to STATE
+//!     state to STATE (`granclust_dem::state_file`, format 1)
 //! cargo run --release -p granclust-dem --example cluster_profile -- time STATE STEPS [OUT]
 //!     load STATE (fresh contact history, t = 0) and time STEPS steps (after 200 untimed
 //!     ones); OUT: write the final state there (to compare two engines bit for bit)
@@ -18,7 +18,7 @@
 use std::io::Write;
 use std::time::Instant;
 
-use granclust_dem::{SimConfig, World};
+use granclust_dem::{SimConfig, World, read_state, write_state};
 
 /// Beads of the densest cell.
 const N: usize = 5643;
@@ -49,25 +49,10 @@ fn report(label: &str, w: &World, steps: u64, wall: f64) {
     );
 }
 
-/// Writes the state (x y z vx vy vz ωx ωy ωz per line, SI, shortest round-trip digits).
+/// Writes the state in the format of [`granclust_dem::state_file`].
 fn save(w: &World, path: &str) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let (wx, wy, wz) = w.spin();
-    for i in 0..w.len() {
-        writeln!(
-            f,
-            "{} {} {} {} {} {} {} {} {}",
-            w.x()[i],
-            w.y()[i],
-            w.z()[i],
-            w.vx()[i],
-            w.vy()[i],
-            w.vz()[i],
-            wx[i],
-            wy[i],
-            wz[i]
-        )?;
-    }
+    write_state(w, &mut f)?;
     f.flush()
 }
 
@@ -86,18 +71,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         Some("time") if args.len() == 3 || args.len() == 4 => {
             let steps: u64 = args[2].parse()?;
-            let text = std::fs::read_to_string(&args[1])?;
-            let (mut pos, mut vel, mut spin) = (Vec::new(), Vec::new(), Vec::new());
-            for line in text.lines() {
-                let v: Vec<f64> = line
-                    .split_whitespace()
-                    .map(str::parse)
-                    .collect::<Result<_, _>>()?;
-                pos.push([v[0], v[1], v[2]]);
-                vel.push([v[3], v[4], v[5]]);
-                spin.push([v[6], v[7], v[8]]);
-            }
-            let mut w = World::from_state(setup(), &pos, &vel, &spin)?;
+            let s = read_state(&std::fs::read_to_string(&args[1])?)?;
+            let mut w = World::from_state(setup(), &s.pos, &s.vel, &s.spin)?;
             w.advance(200)?;
             let t0 = Instant::now();
             w.advance(steps)?;

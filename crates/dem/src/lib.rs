@@ -21,10 +21,12 @@ pub mod error;
 pub mod hertz_theory;
 pub mod insertion;
 pub mod neighbours;
+pub mod state_file;
 pub mod validation;
 pub mod world;
 
 pub use config::{Cell, DEFAULT_SEED, DtChoice, Material, PistonMotion, SimConfig, SimSetup};
 pub use contact::{ContactLaw, PairConstants};
 pub use error::{ConfigError, StepError};
+pub use state_file::{BeadState, StateFileError, read_state, write_state};
 pub use world::World;
