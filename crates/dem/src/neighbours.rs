@@ -376,7 +376,9 @@ impl VerletList {
                     }
                 }
             });
-        self.pair_out = vec![[0.0; 6]; pairs.len()];
+        // Not cleared: a pair's result is read only where the pair pass of the same step
+        // found it touching, and so wrote it.
+        self.pair_out.resize(pairs.len(), [0.0; 6]);
         // A carried non-zero history marks a pair that was touching.
         self.touching = hist.iter().map(|h| *h != [0.0; 3]).collect();
         self.start = start;
