@@ -144,10 +144,6 @@ pub struct World {
     /// The leading gap bins of each block that the pair pass tests
     /// ([`VerletList::bins_within`] of `moved`).
     checked: usize,
-    /// The touching pairs of each pair block, as the pair pass found them at the last
-    /// step (numbers within the block's tested pairs, ascending): set up from
-    /// `VerletList::touching` after each list build.
-    touch_lists: Vec<TouchList>,
     /// The largest sum of the two largest displacements since the last list build (m):
     /// no pair's two beads have moved more in all.
     moved: f64,
@@ -166,15 +162,6 @@ impl std::fmt::Debug for World {
             .field("dt", &self.k.dt)
             .finish_non_exhaustive()
     }
-}
-
-/// One pair block's touching pairs at the last step (`prev`) and the buffer that the
-/// pair pass fills with this step's (`found`, which only grows; its first entries are
-/// this step's).
-#[derive(Debug, Clone, Default)]
-struct TouchList {
-    prev: Vec<u32>,
-    found: Vec<u32>,
 }
 
 /// Constants of the force kernel.

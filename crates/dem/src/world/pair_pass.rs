@@ -3,7 +3,7 @@
 
 use std::sync::atomic::Ordering;
 
-use super::{ForceCtx, TouchList, cross};
+use super::{ForceCtx, cross};
 use crate::error::StepError;
 
 /// Mutable view of one block of list rows for the pair pass.
@@ -13,62 +13,35 @@ pub(super) struct PairBlock<'a> {
     pub(super) hist: &'a mut [[f64; 3]],
     pub(super) pair_out: &'a mut [[f64; 6]],
     pub(super) touching: &'a mut [bool],
-    /// The block's touching pairs at the last step; this step's replace them.
-    pub(super) touch: &'a mut TouchList,
 }
 
 impl ForceCtx<'_> {
-    /// The pair pass over one block, in three loops: the distance test of every pair,
-    /// which appends the touching ones' numbers without a branch (a few pairs in a
-    /// hundred touch, a branch its predictor misses, and a loop that carries only the
-    /// test keeps its values in registers); the contacts that closed since the last step
-    /// (touching then, not now: their history is deleted); and the touching pairs' forces,
-    /// in pair order (so the first error is the same).
-    // `!(r2 >= d2)` is meant: a NaN distance counts as touching, as in `pair`.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub(super) fn run_pairs(&self, b: PairBlock) -> Option<StepError> {
-        let d2 = 4.0 * self.k.r * self.k.r;
-        let n = b.touching.len();
-        let pairs = &self.pairs[b.first..b.first + n];
-        let t = b.touch;
-        if t.found.len() < n {
-            t.found.resize(n, 0);
-        }
-        let found = &mut t.found[..n];
-        let mut len = 0usize;
-        // Indexed rather than enumerated: the loop counts one index instead of two.
-        for l in 0..n {
-            let [i, j] = pairs[l];
-            let r2 = self.separation(i as usize, j as usize).1;
-            found[len] = l as u32;
-            len += usize::from(!(r2 >= d2));
-        }
-        let now = &found[..len];
-        // Contact closed: delete its history (both lists ascend).
-        let mut k = 0;
-        for &l in &t.prev {
-            while k < now.len() && now[k] < l {
-                k += 1;
-            }
-            if now.get(k) != Some(&l) {
-                b.hist[l as usize] = [0.0; 3];
-                b.touching[l as usize] = false;
-            }
-        }
         let mut error = None;
-        for &l in now {
-            let l = l as usize;
-            // Here id(i) < id(j), so i is body a (as in `pair`). Out of line: the loop
-            // keeps more of its values in registers without this code.
+        let d2 = 4.0 * self.k.r * self.k.r;
+        let pairs = &self.pairs[b.first..b.first + b.touching.len()];
+        // Indexed rather than enumerated: the loop counts one index instead of two.
+        for l in 0..pairs.len() {
+            // Here id(i) < id(j), so i is body a (as in `pair`).
             let [i, j] = pairs[l];
-            let e = self.touching_pair(i as usize, j as usize, &mut b.hist[l], &mut b.pair_out[l]);
+            let (i, j) = (i as usize, j as usize);
+            if self.separation(i, j).1 >= d2 {
+                // Contact closed (or never opened): delete its history.
+                if b.touching[l] {
+                    b.hist[l] = [0.0; 3];
+                    b.touching[l] = false;
+                }
+                continue;
+            }
+            // Out of line: a few pairs in a hundred touch, and the loop keeps more of
+            // its values in registers without this code (callgrind: 3.8 % fewer
+            // instructions in the clustered state, 1.6 % in the gas, than inline).
+            let e = self.touching_pair(i, j, &mut b.hist[l], &mut b.pair_out[l]);
             b.touching[l] = true;
             if error.is_none() {
                 error = e;
             }
         }
-        t.prev.clear();
-        t.prev.extend_from_slice(now);
         error
     }
 

@@ -145,7 +145,6 @@ impl World {
             blocks: Vec::new(),
             up_blocks: Vec::new(),
             checked: usize::MAX,
-            touch_lists: Vec::new(),
             moved: 0.0,
             rebuilds: 0,
             next_disp2: [0.0; 2],

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::bead_pass::{BlockOut, ForceBlock};
 use super::pair_pass::PairBlock;
-use super::{ForceCtx, TouchList, World};
+use super::{ForceCtx, World};
 use crate::error::StepError;
 use crate::neighbours::split_by;
 
@@ -85,22 +85,6 @@ impl World {
         let checked = self.list.bins_within(self.moved);
         if checked != self.checked {
             self.up_blocks = self.list.checked_bounds(checked);
-            if self.checked == usize::MAX {
-                // After a list build: the touching pairs are those of the new numbering
-                // (in the leading bin of each block, which is always tested).
-                let touching = &self.list.touching;
-                self.touch_lists = self
-                    .up_blocks
-                    .chunks(2)
-                    .map(|r| TouchList {
-                        prev: (r[0]..r[1])
-                            .filter(|&c| touching[c])
-                            .map(|c| (c - r[0]) as u32)
-                            .collect(),
-                        found: Vec::new(),
-                    })
-                    .collect();
-            }
             self.checked = checked;
         }
         let bounds = &self.blocks;
@@ -115,13 +99,11 @@ impl World {
             .enumerate()
             // Slices 2b are block b's tested pairs, slices 2b + 1 the untested ones.
             .filter(|(bi, _)| bi % 2 == 0)
-            .zip(self.touch_lists.iter_mut())
-            .map(|((bi, ((hist, pair_out), touching)), touch)| PairBlock {
+            .map(|(bi, ((hist, pair_out), touching))| PairBlock {
                 first: pair_bounds[bi],
                 hist,
                 pair_out,
                 touching,
-                touch,
             })
             .collect();
         let pair_errors: Vec<Option<StepError>> = pair_blocks
