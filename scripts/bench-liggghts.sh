@@ -15,6 +15,9 @@
 #
 # Needs `liggghts` (apt-get install -y liggghts) and, for THREADS > 1, mpirun.
 # The machine may be shared: the load average is printed before and after each run.
+# On a shared machine run THREADS=1 as well: LIGGGHTS's MPI ranks poll while they wait for
+# each other, and on this 2-core host with other jobs running its 2-rank run measured 3.7x
+# slower than its 1-rank run (one period from insertion, 2026-12-22, load 6.6).
 set -euo pipefail
 CLUSTERED=0
 if [ "${1:-}" = "--clustered" ]; then CLUSTERED=1; shift; fi
