@@ -1,0 +1,563 @@
+//! Retrospective mode: an existing dataset answers each requested run, and the
+//! learning curve measures the method in seconds.
+//!
+//! The oracle's points are the dataset's distinct (N, A, θ/π); a point with replicas
+//! answers with its first row in file order (the plan's replica 0). The candidates are
+//! those points, and each is run at most once. After every round the explored map is
+//! scored on the points **not yet run** (the test set): the share whose predicted state
+//! equals the dataset's. Beside it, at the same run counts: random sampling (a seeded
+//! random order of the points, its prefixes) and the regular sub-grid of the dataset's
+//! axes nearest that count, each with the same surrogate.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::acquire::{self, Criterion, Surrogate, SurrogateOptions};
+use crate::design;
+use crate::domain::{Axis, Domain};
+use crate::gp::Hyper;
+use crate::splitmix64;
+
+/// Why the oracle or the curve failed.
+#[derive(Debug, Error)]
+pub enum OracleError {
+    /// The CSV cannot be read or lacks a column.
+    #[error("oracle dataset {path}: {message}")]
+    Read { path: String, message: String },
+    /// A bad option (names the flag and the fix).
+    #[error("{0}")]
+    BadOption(String),
+    /// A surrogate fit failed.
+    #[error("surrogate fit: {0}")]
+    Fit(#[from] crate::gp::GpError),
+}
+
+/// The columns the oracle reads (others are ignored).
+#[derive(Deserialize)]
+struct Row {
+    n_particles: f64,
+    amplitude_mm: f64,
+    phase_shift_pi: f64,
+    delta_min: Option<f64>,
+    phi_caged: Option<f64>,
+}
+
+/// A dataset as an oracle.
+#[derive(Clone, Debug)]
+pub struct Oracle {
+    /// The box spanned by the dataset's axes.
+    pub domain: Domain,
+    /// Distinct points (N, A, θ/π), first-seen order.
+    pub points: Vec<[f64; 3]>,
+    /// δmin at each point (its first row).
+    pub delta_min: Vec<f64>,
+    /// φcaged at each point (its first row).
+    pub phi_caged: Vec<f64>,
+    /// Pooled seed-to-seed SD of δmin over the points with replicas (None without).
+    pub noise_delta_min: Option<f64>,
+    /// Pooled seed-to-seed SD of φcaged.
+    pub noise_phi_caged: Option<f64>,
+}
+
+fn pooled_sd(groups: &[Vec<f64>]) -> Option<f64> {
+    let (mut ss, mut dof) = (0.0, 0usize);
+    for g in groups.iter().filter(|g| g.len() > 1) {
+        let m = g.iter().sum::<f64>() / g.len() as f64;
+        ss += g.iter().map(|v| (v - m).powi(2)).sum::<f64>();
+        dof += g.len() - 1;
+    }
+    (dof > 0).then(|| (ss / dof as f64).sqrt())
+}
+
+impl Oracle {
+    /// Reads a dataset CSV (SPEC §3 columns).
+    pub fn from_csv(path: &Path) -> Result<Self, OracleError> {
+        let err = |message: String| OracleError::Read {
+            path: path.display().to_string(),
+            message,
+        };
+        let mut reader = csv::Reader::from_path(path).map_err(|e| err(e.to_string()))?;
+        let mut index: HashMap<[u64; 3], usize> = HashMap::new();
+        let mut points = Vec::new();
+        let (mut dm, mut pc) = (Vec::new(), Vec::new());
+        let (mut gd, mut gp): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
+        for (line, row) in reader.deserialize::<Row>().enumerate() {
+            let r = row.map_err(|e| err(format!("row {}: {e}", line + 2)))?;
+            let (Some(d), Some(p)) = (r.delta_min, r.phi_caged) else {
+                return Err(err(format!(
+                    "row {}: delta_min or phi_caged is empty; the oracle needs both criteria",
+                    line + 2
+                )));
+            };
+            let key = [
+                r.n_particles.to_bits(),
+                r.amplitude_mm.to_bits(),
+                r.phase_shift_pi.to_bits(),
+            ];
+            let k = *index.entry(key).or_insert_with(|| {
+                points.push([r.n_particles, r.amplitude_mm, r.phase_shift_pi]);
+                dm.push(d);
+                pc.push(p);
+                gd.push(Vec::new());
+                gp.push(Vec::new());
+                points.len() - 1
+            });
+            gd[k].push(d);
+            gp[k].push(p);
+        }
+        if points.is_empty() {
+            return Err(err("no rows".into()));
+        }
+        let names = ["n_particles", "amplitude_mm", "phase_shift_pi"];
+        let axes = (0..3)
+            .map(|k| Axis {
+                name: names[k].into(),
+                lo: points.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min),
+                hi: points
+                    .iter()
+                    .map(|p| p[k])
+                    .fold(f64::NEG_INFINITY, f64::max),
+                integer: k == 0,
+            })
+            .collect();
+        Ok(Self {
+            domain: Domain { axes },
+            points,
+            delta_min: dm,
+            phi_caged: pc,
+            noise_delta_min: pooled_sd(&gd),
+            noise_phi_caged: pooled_sd(&gp),
+        })
+    }
+
+    /// The raw value of `criterion` at point `i`.
+    pub fn value(&self, criterion: Criterion, i: usize) -> f64 {
+        match criterion {
+            Criterion::Ks => self.delta_min[i],
+            Criterion::Caging => self.phi_caged[i],
+        }
+    }
+
+    /// The seed-to-seed noise SD of `criterion`, if the dataset has replicas.
+    pub fn noise(&self, criterion: Criterion) -> Option<f64> {
+        match criterion {
+            Criterion::Ks => self.noise_delta_min,
+            Criterion::Caging => self.noise_phi_caged,
+        }
+    }
+
+    /// Every point in the unit cube of the domain.
+    pub fn unit_points(&self) -> Vec<Vec<f64>> {
+        self.points.iter().map(|p| self.domain.to_unit(p)).collect()
+    }
+}
+
+/// The options of the learning curve.
+#[derive(Clone, Debug)]
+pub struct CurveOptions {
+    /// The criteria whose maps are explored (both: the acquisition serves both).
+    pub criteria: Vec<Criterion>,
+    /// Largest number of runs.
+    pub budget: usize,
+    /// Runs per round after round 0.
+    pub batch: usize,
+    /// Runs of round 0 (the maximin Latin hypercube).
+    pub initial: usize,
+    /// Seeds of the repeated explorations.
+    pub seeds: Vec<u64>,
+    /// Random restarts of each hyper-parameter fit.
+    pub restarts: usize,
+    /// Which uncertainty decides P(wrong).
+    pub uncertainty: acquire::Uncertainty,
+}
+
+/// Mean ± SD over the seeds of one accuracy.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MeanSd {
+    /// Mean.
+    pub mean: f64,
+    /// Sample SD (0 for one seed).
+    pub sd: f64,
+}
+
+fn mean_sd(v: &[f64]) -> MeanSd {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let sd = if v.len() > 1 {
+        (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+    } else {
+        0.0
+    };
+    MeanSd { mean, sd }
+}
+
+/// One row of the curve: after a round, the runs used and the accuracy on the points not
+/// yet run, per criterion, for the three strategies.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CurveRow {
+    /// Round (0 = the space-filling design).
+    pub round: usize,
+    /// Runs used.
+    pub runs: usize,
+    /// Per criterion name: explore accuracy.
+    pub explore: HashMap<String, MeanSd>,
+    /// Per criterion: random sampling at the same runs.
+    pub random: HashMap<String, MeanSd>,
+    /// Per criterion: the regular sub-grid nearest the runs (its own size in `subgrid_runs`).
+    pub subgrid: HashMap<String, MeanSd>,
+    /// Points of that sub-grid.
+    pub subgrid_runs: usize,
+    /// Explore's estimated uncertain share of the domain (P(wrong) > 5 %), mean over seeds.
+    pub uncertain_share: MeanSd,
+}
+
+/// The whole curve.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Curve {
+    /// Oracle points (the test set is those not yet run).
+    pub points: usize,
+    /// Criteria explored.
+    pub criteria: Vec<Criterion>,
+    /// Seeds used.
+    pub seeds: Vec<u64>,
+    /// Round 0 size, batch, budget.
+    pub initial: usize,
+    /// Runs per later round.
+    pub batch: usize,
+    /// Largest number of runs.
+    pub budget: usize,
+    /// Noise SD priors used per criterion (from the dataset's replicas).
+    pub noise_sd: HashMap<String, Option<f64>>,
+    /// One row per round.
+    pub rows: Vec<CurveRow>,
+}
+
+/// The accuracy of the surrogate maps on the points where `run` is false.
+fn accuracy(oracle: &Oracle, unit: &[Vec<f64>], surrogate: &Surrogate, run: &[bool]) -> f64 {
+    let test: Vec<usize> = (0..unit.len()).filter(|&i| !run[i]).collect();
+    if test.is_empty() {
+        return 1.0;
+    }
+    let pts: Vec<Vec<f64>> = test.iter().map(|&i| unit[i].clone()).collect();
+    let c = surrogate.criterion;
+    let posts = surrogate.predict(&pts);
+    let right = test
+        .iter()
+        .zip(&posts)
+        .filter(|(i, p)| c.is_cluster(p.mean) == c.is_cluster(c.transform(oracle.value(c, **i))))
+        .count();
+    right as f64 / test.len() as f64
+}
+
+/// Fits one surrogate per criterion to the points in `runs`.
+pub fn fit_on(
+    oracle: &Oracle,
+    unit: &[Vec<f64>],
+    runs: &[usize],
+    criteria: &[Criterion],
+    restarts: usize,
+    seed: u64,
+    warm: &[Option<Hyper>],
+    uncertainty: acquire::Uncertainty,
+) -> Result<Vec<Surrogate>, OracleError> {
+    let x: Vec<Vec<f64>> = runs.iter().map(|&i| unit[i].clone()).collect();
+    criteria
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            let y: Vec<f64> = runs.iter().map(|&i| oracle.value(c, i)).collect();
+            let options = SurrogateOptions {
+                noise_sd: oracle.noise(c),
+                restarts,
+                seed: splitmix64(seed ^ k as u64),
+                uncertainty,
+            };
+            Surrogate::fit(c, &x, &y, &options, warm.get(k).cloned().flatten())
+                .map_err(OracleError::from)
+        })
+        .collect()
+}
+
+/// The points nearest (unit-cube distance) to each design point, each used once.
+fn snap(unit: &[Vec<f64>], design: &[Vec<f64>], used: &mut [bool]) -> Vec<usize> {
+    design
+        .iter()
+        .filter_map(|d| {
+            let best = (0..unit.len()).filter(|&i| !used[i]).min_by(|&a, &b| {
+                let da: f64 = unit[a].iter().zip(d).map(|(x, y)| (x - y).powi(2)).sum();
+                let db: f64 = unit[b].iter().zip(d).map(|(x, y)| (x - y).powi(2)).sum();
+                da.total_cmp(&db)
+            })?;
+            used[best] = true;
+            Some(best)
+        })
+        .collect()
+}
+
+/// The run counts after each round: initial, initial + batch, …, capped at the budget.
+pub fn schedule(initial: usize, batch: usize, budget: usize) -> Vec<usize> {
+    let mut v = vec![initial.min(budget)];
+    while *v.last().unwrap_or(&budget) < budget {
+        let next = (v[v.len() - 1] + batch).min(budget);
+        v.push(next);
+    }
+    v
+}
+
+/// One seeded exploration against the oracle: the runs in order, and per round the
+/// per-criterion accuracy and the uncertain share.
+pub fn explore_once(
+    oracle: &Oracle,
+    options: &CurveOptions,
+    seed: u64,
+) -> Result<Exploration, OracleError> {
+    let unit = oracle.unit_points();
+    let dim = oracle.domain.dim();
+    let mut run = vec![false; unit.len()];
+    let design = design::maximin_lhs(options.initial, dim, seed);
+    let mut runs = snap(&unit, &design, &mut run);
+    let mut out = Vec::new();
+    let mut last = Vec::new();
+    let mut warm: Vec<Option<Hyper>> = vec![None; options.criteria.len()];
+    let sched = schedule(options.initial, options.batch, options.budget);
+    for (round, &target) in sched.iter().enumerate() {
+        if round > 0 {
+            let surrogates = fit_on(
+                oracle,
+                &unit,
+                &runs,
+                &options.criteria,
+                options.restarts,
+                splitmix64(seed ^ (round as u64) << 20),
+                &warm,
+                options.uncertainty,
+            )?;
+            let per: Vec<_> = surrogates.iter().map(|s| s.states(&unit)).collect();
+            let available: Vec<bool> = run.iter().map(|r| !r).collect();
+            let picks =
+                acquire::select_batch(&surrogates, &unit, &per, &available, target - runs.len());
+            for p in picks {
+                run[p] = true;
+                runs.push(p);
+            }
+        }
+        let surrogates = fit_on(
+            oracle,
+            &unit,
+            &runs,
+            &options.criteria,
+            options.restarts,
+            splitmix64(seed ^ (round as u64) << 20 ^ 1),
+            &warm,
+            options.uncertainty,
+        )?;
+        warm = surrogates
+            .iter()
+            .map(|s| Some(s.gp.hyper.clone()))
+            .collect();
+        let acc: Vec<f64> = surrogates
+            .iter()
+            .map(|s| accuracy(oracle, &unit, s, &run))
+            .collect();
+        let per: Vec<_> = surrogates.iter().map(|s| s.states(&unit)).collect();
+        let share = acquire::uncertain_share(&per, acquire::UNCERTAIN_P);
+        out.push((runs.len(), acc, share));
+        last = surrogates;
+    }
+    Ok(Exploration {
+        rounds: out,
+        runs,
+        surrogates: last,
+    })
+}
+
+/// What [`explore_once`] did.
+#[derive(Clone, Debug)]
+pub struct Exploration {
+    /// Per round: runs used, accuracy per criterion on the points not yet run, uncertain share.
+    pub rounds: Vec<(usize, Vec<f64>, f64)>,
+    /// The oracle points run, in order.
+    pub runs: Vec<usize>,
+    /// The last round's surrogates (fitted to every run).
+    pub surrogates: Vec<Surrogate>,
+}
+
+/// The regular sub-grid of the oracle's axes with a point count nearest `target`
+/// (ties: the more even spacing). Returns the oracle point indices on it.
+pub fn subgrid(oracle: &Oracle, target: usize) -> Vec<usize> {
+    let mut values: Vec<Vec<f64>> = (0..3)
+        .map(|k| {
+            let mut v: Vec<f64> = oracle.points.iter().map(|p| p[k]).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        })
+        .collect();
+    let lens: Vec<usize> = values.iter().map(Vec::len).collect();
+    let mut best: Option<(usize, f64, [usize; 3])> = None;
+    for a in 1..=lens[0] {
+        for b in 1..=lens[1] {
+            for c in 1..=lens[2] {
+                let count = a * b * c;
+                let miss = count.abs_diff(target);
+                // Evenness: spread of the per-axis fractions k/len.
+                let f = [
+                    a as f64 / lens[0] as f64,
+                    b as f64 / lens[1] as f64,
+                    c as f64 / lens[2] as f64,
+                ];
+                let spread = f.iter().fold(0.0_f64, |m, x| m.max(*x))
+                    - f.iter().fold(1.0_f64, |m, x| m.min(*x));
+                if best.is_none_or(|(bm, bs, _)| miss < bm || (miss == bm && spread < bs)) {
+                    best = Some((miss, spread, [a, b, c]));
+                }
+            }
+        }
+    }
+    let Some((_, _, counts)) = best else {
+        return Vec::new();
+    };
+    let chosen: Vec<Vec<f64>> = (0..3)
+        .map(|k| {
+            let (len, m) = (lens[k], counts[k]);
+            (0..m)
+                .map(|i| {
+                    let j = if m == 1 {
+                        len / 2
+                    } else {
+                        (i as f64 * (len - 1) as f64 / (m - 1) as f64).round() as usize
+                    };
+                    values[k][j]
+                })
+                .collect()
+        })
+        .collect();
+    values.clear();
+    (0..oracle.points.len())
+        .filter(|&i| (0..3).all(|k| chosen[k].contains(&oracle.points[i][k])))
+        .collect()
+}
+
+/// The learning curve over the seeds: explore, random and sub-grid at each round's run count.
+pub fn learning_curve(oracle: &Oracle, options: &CurveOptions) -> Result<Curve, OracleError> {
+    if options.batch == 0 {
+        return Err(OracleError::BadOption(
+            "--batch 0: give at least 1 run per round, e.g. --batch 10".into(),
+        ));
+    }
+    if options.initial < 2 || options.initial > options.budget {
+        return Err(OracleError::BadOption(format!(
+            "--initial {} with --budget {}: round 0 needs 2 to budget runs; raise the budget or lower --initial",
+            options.initial, options.budget
+        )));
+    }
+    if options.budget > oracle.points.len() {
+        return Err(OracleError::BadOption(format!(
+            "--budget {}: the oracle has only {} points; give at most that",
+            options.budget,
+            oracle.points.len()
+        )));
+    }
+    if options.seeds.is_empty() {
+        return Err(OracleError::BadOption(
+            "--seeds 0: give at least 1 seed".into(),
+        ));
+    }
+    let unit = oracle.unit_points();
+    let sched = schedule(options.initial, options.batch, options.budget);
+    let nc = options.criteria.len();
+    // [round][criterion][seed]
+    let mut ex = vec![vec![Vec::new(); nc]; sched.len()];
+    let mut ra = vec![vec![Vec::new(); nc]; sched.len()];
+    let mut share = vec![Vec::new(); sched.len()];
+    for &seed in &options.seeds {
+        let rounds = explore_once(oracle, options, seed)?.rounds;
+        for (r, (_, acc, s)) in rounds.iter().enumerate() {
+            for k in 0..nc {
+                ex[r][k].push(acc[k]);
+            }
+            share[r].push(*s);
+        }
+        // Random sampling: prefixes of one seeded random order.
+        let mut order: Vec<usize> = (0..unit.len()).collect();
+        let mut state = splitmix64(seed ^ 0x5EED_0F4A_4D0E);
+        for i in (1..order.len()).rev() {
+            state = splitmix64(state);
+            order.swap(i, (state % (i as u64 + 1)) as usize);
+        }
+        for (r, &b) in sched.iter().enumerate() {
+            let runs = &order[..b];
+            let mut run = vec![false; unit.len()];
+            runs.iter().for_each(|&i| run[i] = true);
+            let sur = fit_on(
+                oracle,
+                &unit,
+                runs,
+                &options.criteria,
+                options.restarts,
+                seed,
+                &[],
+                options.uncertainty,
+            )?;
+            for k in 0..nc {
+                ra[r][k].push(accuracy(oracle, &unit, &sur[k], &run));
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    for (r, &b) in sched.iter().enumerate() {
+        let grid = subgrid(oracle, b);
+        let mut run = vec![false; unit.len()];
+        grid.iter().for_each(|&i| run[i] = true);
+        let sur = fit_on(
+            oracle,
+            &unit,
+            &grid,
+            &options.criteria,
+            options.restarts,
+            0,
+            &[],
+            options.uncertainty,
+        )?;
+        let name = |k: usize| options.criteria[k].name().to_string();
+        rows.push(CurveRow {
+            round: r,
+            runs: b,
+            explore: (0..nc).map(|k| (name(k), mean_sd(&ex[r][k]))).collect(),
+            random: (0..nc).map(|k| (name(k), mean_sd(&ra[r][k]))).collect(),
+            subgrid: (0..nc)
+                .map(|k| (name(k), mean_sd(&[accuracy(oracle, &unit, &sur[k], &run)])))
+                .collect(),
+            subgrid_runs: grid.len(),
+            uncertain_share: mean_sd(&share[r]),
+        });
+    }
+    Ok(Curve {
+        points: unit.len(),
+        criteria: options.criteria.clone(),
+        seeds: options.seeds.clone(),
+        initial: options.initial,
+        batch: options.batch,
+        budget: options.budget,
+        noise_sd: options
+            .criteria
+            .iter()
+            .map(|&c| (c.name().to_string(), oracle.noise(c)))
+            .collect(),
+        rows,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedule_ends_at_the_budget() {
+        assert_eq!(schedule(20, 10, 45), vec![20, 30, 40, 45]);
+        assert_eq!(schedule(20, 10, 20), vec![20]);
+    }
+}

@@ -1,0 +1,1 @@
+//! End-to-end tests of the explorer (one binary, modules beside it).
