@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 mod analyze;
 mod bench;
 mod error;
+mod explore;
 mod predict;
 mod report;
 mod simulate;
@@ -47,6 +48,9 @@ enum Command {
     Sweep(sweep::Args),
     /// Draw the figures and the report of a study or a run.
     Report(report::Args),
+    /// Map the gas–cluster boundary adaptively: choose each round's runs where the state
+    /// is still uncertain (live, local or Slurm), or replay a dataset (--oracle).
+    Explore(explore::Args),
 }
 
 fn main() -> ExitCode {
@@ -125,5 +129,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Predict(args) => predict::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Report(args) => report::run(args),
+        Command::Explore(args) => explore::run(args),
     }
 }

@@ -178,7 +178,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// Maps a sweep error to exit code 2 (bad input) or 1.
-fn sweep_error(e: SweepError) -> anyhow::Error {
+pub(crate) fn sweep_error(e: SweepError) -> anyhow::Error {
     if e.is_bad_input() {
         bad_input(e)
     } else {
@@ -186,7 +186,7 @@ fn sweep_error(e: SweepError) -> anyhow::Error {
     }
 }
 
-fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
+pub(crate) fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
     std::path::absolute(path).with_context(|| format!("resolving {}", path.display()))
 }
 
@@ -245,6 +245,34 @@ fn run_points(
     options: RunOptions,
     no_progress: bool,
 ) -> anyhow::Result<ExitCode> {
+    let summary = run_with_progress(dir, Points::Selection(selection), options, no_progress)?;
+    if summary.failed.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        anyhow::bail!(
+            "{} point(s) failed ({}); see `granclust sweep status --dir {}`",
+            summary.failed.len(),
+            slurm::array_spec(&summary.failed),
+            dir.display()
+        )
+    }
+}
+
+/// Which points [`run_with_progress`] runs.
+pub(crate) enum Points<'a> {
+    /// A selection of the plan.
+    Selection(Selection),
+    /// These plan indices (an explore round).
+    Indices(&'a [usize]),
+}
+
+/// Runs points with the progress bar (or one line per point) and prints the summary.
+pub(crate) fn run_with_progress(
+    dir: &Path,
+    points: Points,
+    options: RunOptions,
+    no_progress: bool,
+) -> anyhow::Result<sweep::RunSummary> {
     let bar = if no_progress {
         ProgressBar::hidden()
     } else {
@@ -327,7 +355,11 @@ fn run_points(
         }
         redraw(&fr);
     };
-    let summary = sweep::run(dir, selection, options, &runner, &on_event).map_err(sweep_error)?;
+    let summary = match points {
+        Points::Selection(selection) => sweep::run(dir, selection, options, &runner, &on_event),
+        Points::Indices(indices) => sweep::run_indices(dir, indices, options, &runner, &on_event),
+    }
+    .map_err(sweep_error)?;
     bar.finish_and_clear();
     eprintln!(
         "{}: {} selected, {} already done, {} finished now, {} failed, {} busy elsewhere",
@@ -338,16 +370,7 @@ fn run_points(
         summary.failed.len(),
         summary.busy.len()
     );
-    if summary.failed.is_empty() {
-        Ok(ExitCode::SUCCESS)
-    } else {
-        anyhow::bail!(
-            "{} point(s) failed ({}); see `granclust sweep status --dir {}`",
-            summary.failed.len(),
-            slurm::array_spec(&summary.failed),
-            dir.display()
-        )
-    }
+    Ok(summary)
 }
 
 fn status(dir: &Path) -> anyhow::Result<ExitCode> {

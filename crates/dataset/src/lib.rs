@@ -6,6 +6,7 @@
 //! writes. The sweep modules plan, run, inspect and collect many such runs.
 
 pub mod collect;
+pub mod explore;
 pub mod grid;
 pub mod host;
 pub mod plan;

@@ -166,6 +166,48 @@ pub fn run(
     }
     let plan = Plan::read(dir)?;
     let (todo, selected) = pending(dir, &plan, selection)?;
+    run_list(dir, &plan, todo, selected, options, runner, on_event)
+}
+
+/// Runs the plan points `indices` of the sweep in `dir` that are not done yet (an explore
+/// round: its points only, not the earlier rounds' failures).
+pub fn run_indices(
+    dir: &Path,
+    indices: &[usize],
+    options: RunOptions,
+    runner: &Runner,
+    on_event: &(dyn Fn(PointEvent) + Sync),
+) -> Result<RunSummary, SweepError> {
+    if options.jobs == 0 {
+        return Err(SweepError::BadOption(
+            "--jobs 0: give at least 1 point at a time".into(),
+        ));
+    }
+    let plan = Plan::read(dir)?;
+    let mut todo = Vec::new();
+    for &i in indices {
+        let p = plan.points.get(i).ok_or_else(|| {
+            SweepError::BadSelection(format!(
+                "index {i}: the plan has {} points",
+                plan.points.len()
+            ))
+        })?;
+        if store::read_point(dir, p)?.is_none() {
+            todo.push(i);
+        }
+    }
+    run_list(dir, &plan, todo, indices.len(), options, runner, on_event)
+}
+
+fn run_list(
+    dir: &Path,
+    plan: &Plan,
+    todo: Vec<usize>,
+    selected: usize,
+    options: RunOptions,
+    runner: &Runner,
+    on_event: &(dyn Fn(PointEvent) + Sync),
+) -> Result<RunSummary, SweepError> {
     let summary = Mutex::new(RunSummary {
         selected,
         already_done: selected - todo.len(),

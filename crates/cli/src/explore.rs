@@ -1,0 +1,283 @@
+//! `granclust explore`: adaptive sampling of the gas–cluster boundary (issue #21).
+//!
+//! Live: `--spec S.toml --dir D` runs round after round (`--jobs K` points at once)
+//! until the stopping rule or the budget; `--slurm` instead prints the job array of the
+//! current round (rerun it after the array finished for the next). Retrospective:
+//! `--oracle DATASET.csv` answers the runs from a dataset and prints the learning curve.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context;
+use granclust_dataset::explore::{self, Explore, Next};
+use granclust_dataset::slurm::{self, SlurmOptions};
+use granclust_dataset::store;
+use granclust_dataset::sweep::RunOptions;
+use granclust_explore::acquire::{Criterion, Uncertainty};
+use granclust_explore::oracle::{self, CurveOptions, Oracle};
+
+use crate::error::bad_input;
+use crate::sweep::{Points, absolute, run_with_progress, sweep_error};
+
+#[derive(clap::Args, Debug)]
+#[command(group(clap::ArgGroup::new("mode").required(true).args(["spec", "oracle"])))]
+pub struct Args {
+    /// Explore spec TOML (axes as ranges, criteria, protocol, physics, budget, batch, stop rule).
+    #[arg(long, value_name = "FILE", requires = "dir")]
+    spec: Option<PathBuf>,
+    /// Explore folder (created; a rerun resumes it).
+    #[arg(long, value_name = "DIR")]
+    dir: Option<PathBuf>,
+    /// Points run at once. Default: 1.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Threads in all, shared by the jobs. Default: all cores.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Stop after proposing this many more rounds (the folder resumes later).
+    #[arg(long)]
+    max_rounds: Option<usize>,
+    /// No progress bar: one line per finished point.
+    #[arg(long)]
+    no_progress: bool,
+    /// Print the sbatch job array of the current round instead of running it locally.
+    #[arg(long, requires = "spec")]
+    slurm: bool,
+    /// Slurm: partition.
+    #[arg(long, requires = "slurm")]
+    partition: Option<String>,
+    /// Slurm: wall-clock limit per task.
+    #[arg(long, default_value = slurm::DEFAULT_TIME)]
+    time: String,
+    /// Slurm: CPUs per task.
+    #[arg(long, default_value_t = slurm::DEFAULT_CPUS)]
+    cpus: u32,
+    /// Slurm: tasks at once.
+    #[arg(long, default_value_t = slurm::DEFAULT_MAX_PARALLEL)]
+    max_parallel: u32,
+    /// Retrospective mode: this dataset CSV answers every run (its points are the candidates).
+    #[arg(long, value_name = "CSV", conflicts_with = "spec")]
+    oracle: Option<PathBuf>,
+    /// Oracle: the criterion mapped, `ks`, `caging` or `both`.
+    #[arg(long, default_value = "both")]
+    criterion: String,
+    /// Oracle: runs in all.
+    #[arg(long, default_value_t = 100)]
+    budget: usize,
+    /// Oracle: runs per round after round 0.
+    #[arg(long, default_value_t = 10)]
+    batch: usize,
+    /// Oracle: runs of round 0 (maximin Latin hypercube snapped to the oracle's points).
+    #[arg(long, default_value_t = 20)]
+    initial: usize,
+    /// Oracle: explorations with seeds 0..K (mean ± SD over them).
+    #[arg(long, default_value_t = 10)]
+    seeds: u64,
+    /// Oracle: random restarts of each hyper-parameter fit.
+    #[arg(long, default_value_t = 1)]
+    restarts: usize,
+    /// Oracle: which uncertainty decides P(wrong), `latent` or `run`.
+    #[arg(long, default_value = "latent")]
+    uncertainty: String,
+    /// Oracle: print the curve as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Oracle: also write the curve JSON here (the report's learning-curve figure reads it).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if let Some(path) = &args.oracle {
+        return run_oracle(path, &args);
+    }
+    let (Some(spec), Some(dir)) = (&args.spec, &args.dir) else {
+        return Err(bad_input(
+            "give --spec FILE --dir DIR, or --oracle DATASET.csv",
+        ));
+    };
+    let explore = Explore::from_file(spec).map_err(sweep_error)?;
+    if args.jobs == 0 {
+        return Err(bad_input("--jobs 0: give at least 1 point at a time"));
+    }
+    let mut options = RunOptions {
+        jobs: args.jobs,
+        ..RunOptions::default()
+    };
+    if let Some(t) = args.threads {
+        if t == 0 {
+            return Err(bad_input("--threads 0: give at least 1"));
+        }
+        options.threads = t;
+    }
+    let mut proposed = 0usize;
+    loop {
+        match explore::step(dir, &explore).map_err(sweep_error)? {
+            Next::Run(indices) => {
+                if args.slurm {
+                    return slurm_round(dir, &explore, &indices, &args);
+                }
+                run_with_progress(dir, Points::Indices(&indices), options, args.no_progress)?;
+            }
+            Next::Proposed(round) => {
+                proposed += 1;
+                let share = round.proposal.as_ref().map_or(String::new(), |p| {
+                    format!(", uncertain share before it {:.4}", p.uncertain_share)
+                });
+                eprintln!(
+                    "{}: round {} proposed: {} runs (plan indices {}){share}",
+                    dir.display(),
+                    round.round,
+                    round.indices.len(),
+                    slurm::array_spec(&round.indices)
+                );
+                if args.max_rounds.is_some_and(|m| proposed >= m) {
+                    eprintln!("--max-rounds {proposed}: stopping; rerun to go on");
+                    return Ok(ExitCode::SUCCESS);
+                }
+            }
+            Next::Finished(round) => {
+                let runs = round.runs_before;
+                let share = round
+                    .proposal
+                    .as_ref()
+                    .map_or(f64::NAN, |p| p.uncertain_share);
+                println!(
+                    "{}: finished after round {} with {runs} runs: {} (uncertain share {share:.4})",
+                    dir.display(),
+                    round.round.saturating_sub(1),
+                    round.stopped.as_deref().unwrap_or("stopped"),
+                );
+                println!(
+                    "next: granclust sweep collect --dir {} --out DATASET.csv; granclust report --explore {} --out REPORT",
+                    dir.display(),
+                    dir.display()
+                );
+                return Ok(ExitCode::SUCCESS);
+            }
+        }
+    }
+}
+
+fn slurm_round(
+    dir: &Path,
+    explore: &Explore,
+    indices: &[usize],
+    args: &Args,
+) -> anyhow::Result<ExitCode> {
+    let binary = std::env::current_exe().context("locating the granclust binary")?;
+    let opts = SlurmOptions {
+        partition: args.partition.clone(),
+        time: args.time.clone(),
+        cpus: args.cpus,
+        max_parallel: args.max_parallel,
+        binary: absolute(&binary)?,
+        dir: absolute(dir)?,
+        job_name: format!(
+            "granclust-explore-{}",
+            explore
+                .spec
+                .name
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                })
+                .collect::<String>()
+        ),
+    };
+    let script = slurm::sbatch_script(&opts, indices).map_err(sweep_error)?;
+    let log_dir = dir.join(slurm::SLURM_LOG_DIR);
+    std::fs::create_dir_all(&log_dir)
+        .with_context(|| format!("creating the task log folder {}", log_dir.display()))?;
+    print!("{script}");
+    eprintln!(
+        "{}: the job array runs this round's {} points; after it finished, rerun \
+         `granclust explore --spec … --dir {} --slurm` for the next round",
+        dir.display(),
+        indices.len(),
+        dir.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
+    let criteria =
+        match args.criterion.as_str() {
+            "both" => vec![Criterion::Ks, Criterion::Caging],
+            c => vec![Criterion::parse(c).ok_or_else(|| {
+                bad_input(format!("--criterion {c}: expected ks, caging or both"))
+            })?],
+        };
+    let uncertainty = Uncertainty::parse(&args.uncertainty).ok_or_else(|| {
+        bad_input(format!(
+            "--uncertainty {}: expected latent or run",
+            args.uncertainty
+        ))
+    })?;
+    if args.seeds == 0 {
+        return Err(bad_input(
+            "--seeds 0: give at least 1 seed, e.g. --seeds 10",
+        ));
+    }
+    let oracle = Oracle::from_csv(path).map_err(bad_input)?;
+    let start = Instant::now();
+    let options = CurveOptions {
+        criteria: criteria.clone(),
+        budget: args.budget,
+        batch: args.batch,
+        initial: args.initial,
+        seeds: (0..args.seeds).collect(),
+        restarts: args.restarts,
+        uncertainty,
+    };
+    let curve = oracle::learning_curve(&oracle, &options).map_err(|e| match e {
+        oracle::OracleError::BadOption(_) => bad_input(e),
+        other => anyhow::Error::new(other),
+    })?;
+    let wall = start.elapsed().as_secs_f64();
+    let mut value = serde_json::to_value(&curve)?;
+    value["oracle"] = serde_json::json!(path.display().to_string());
+    value["wall_seconds"] = serde_json::json!(wall);
+    value["uncertainty"] = serde_json::json!(args.uncertainty);
+    value["restarts"] = serde_json::json!(args.restarts);
+    if let Some(out) = &args.out {
+        let bytes = serde_json::to_vec_pretty(&value)?;
+        store::write_atomic(out, &bytes, true).map_err(sweep_error)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&value)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "oracle {}: {} points; round 0 = {} runs, then {} per round, budget {}; {} seeds; \
+         accuracy of the predicted state on the points not yet run (mean ± SD over the seeds)",
+        path.display(),
+        curve.points,
+        curve.initial,
+        curve.batch,
+        curve.budget,
+        curve.seeds.len()
+    );
+    for c in &criteria {
+        let n = c.name();
+        println!("\n{n}: runs | explore | random | sub-grid (its runs) | uncertain share");
+        for r in &curve.rows {
+            println!(
+                "{:>4} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.4} ({}) | {:.3}",
+                r.runs,
+                r.explore[n].mean,
+                r.explore[n].sd,
+                r.random[n].mean,
+                r.random[n].sd,
+                r.subgrid[n].mean,
+                r.subgrid_runs,
+                r.uncertain_share.mean
+            );
+        }
+    }
+    println!("\nwall time {wall:.1} s");
+    Ok(ExitCode::SUCCESS)
+}

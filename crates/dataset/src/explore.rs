@@ -1,0 +1,700 @@
+//! Explore folders: an adaptive sweep (issue #21) whose rounds the explorer
+//! (`granclust-explore`) proposes from the runs so far, run by the sweep machinery.
+//!
+//! ```text
+//! DIR/explore.toml        the spec (the folder is bound to it)
+//! DIR/plan.json           a sweep plan of every run proposed so far (extended per round)
+//! DIR/rounds/NNN.json     round k: its runs (plan indices), the fit it came from, the
+//!                         uncertain share before it; the last one may say `stopped`
+//! DIR/points/             the sweep's point files (see `store`)
+//! ```
+//!
+//! [`step`] is the whole state machine: it looks at the folder and either names the points
+//! of the current round still to run, or fits and writes the next round (the round file
+//! first, then the plan, both atomically), or says the exploration is finished. A
+//! proposal depends only on the spec and the finished runs, so a folder killed at any
+//! moment and resumed proposes the rounds an uninterrupted one does. Since the folder is a
+//! sweep folder, `sweep run | status | collect | slurm` work on it unchanged.
+//!
+//! ```toml
+//! name = "slice-30hz"
+//! criteria = ["ks", "caging"]
+//! [axes]
+//! n_particles = { min = 1834, max = 3738 }   # a range to search (integers)
+//! amplitude_mm = { min = 2.0, max = 5.0 }
+//! phase_shift_pi = 1.0                       # a number: the axis is fixed
+//! [protocol]                                 # as in a grid
+//! periods = 120
+//! transient = 60
+//! frames_per_period = 60
+//! caging_every = 10
+//! [physics]                                  # as in a grid
+//! frequency_hz = 30.0
+//! [seeds]
+//! base = 20261222
+//! [explore]
+//! budget = 36                 # runs in all, round 0 included
+//! initial = 12                # round 0: a maximin Latin hypercube
+//! batch = 6                   # runs per later round
+//! stop_uncertain_share = 0.02 # stop when under 2 % of the box is uncertain
+//! ```
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use granclust_explore::acquire::{Criterion, UNCERTAIN_P, Uncertainty};
+use granclust_explore::design;
+use granclust_explore::domain::{Axis, Domain};
+use granclust_explore::propose::{self, Observation, Proposal, ProposeOptions};
+use granclust_explore::splitmix64;
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use serde::{Deserialize, Serialize};
+
+use crate::grid::{
+    Axes, AxisSpec, Grid, GridPoint, GridSpec, Physics, Protocol, Seeds, point_seed,
+};
+use crate::plan::{PLAN_FORMAT, Plan};
+use crate::record::RunConfig;
+use crate::store::{self, SweepError};
+
+/// The spec's file name inside the folder.
+pub const SPEC_FILE: &str = "explore.toml";
+/// Sub-folder of the round files.
+pub const ROUNDS_DIR: &str = "rounds";
+/// Seed-to-seed SD of δmin in the shipped dataset (`data/vipgran-693.csv`: pooled over
+/// its 27 points with three seeds; recomputed by `granclust explore --oracle`), the
+/// default centre of the KS noise prior.
+pub const SHIPPED_NOISE_DELTA_MIN: f64 = 0.002_394;
+/// Seed-to-seed SD of φcaged in the shipped dataset (same points), the caging prior's.
+pub const SHIPPED_NOISE_PHI_CAGED: f64 = 0.013_816;
+/// Default candidates scored per round.
+pub const DEFAULT_CANDIDATES: usize = 20_000;
+/// Fewest and most candidates a spec may ask for.
+const CANDIDATE_LIMITS: (usize, usize) = (100, 1_000_000);
+
+/// One axis of the box: a number (fixed) or `{ min, max }` (searched).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Bound {
+    /// A fixed value.
+    Fixed(f64),
+    /// A range to search.
+    Range {
+        /// Lower end.
+        min: f64,
+        /// Upper end.
+        max: f64,
+    },
+}
+
+impl<'de> Deserialize<'de> for Bound {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct BoundVisitor;
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Range {
+            min: f64,
+            max: f64,
+        }
+        impl<'de> Visitor<'de> for BoundVisitor {
+            type Value = Bound;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number (fixed axis) or a range { min = …, max = … }")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Bound, E> {
+                Ok(Bound::Fixed(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Bound, E> {
+                Ok(Bound::Fixed(v as f64))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Bound, A::Error> {
+                let r = Range::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(Bound::Range {
+                    min: r.min,
+                    max: r.max,
+                })
+            }
+        }
+        deserializer.deserialize_any(BoundVisitor)
+    }
+}
+
+impl Bound {
+    fn ends(&self) -> (f64, f64) {
+        match *self {
+            Self::Fixed(v) => (v, v),
+            Self::Range { min, max } => (min, max),
+        }
+    }
+}
+
+/// The axes of an explore spec.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExploreAxes {
+    /// N (integers).
+    pub n_particles: Bound,
+    /// A (mm).
+    pub amplitude_mm: Bound,
+    /// θ/π.
+    pub phase_shift_pi: Bound,
+}
+
+/// The `[explore]` table: budget, rounds and the stopping rule.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    /// Runs in all, round 0 included.
+    pub budget: usize,
+    /// Runs of round 0 (the maximin Latin hypercube), ≥ 2.
+    pub initial: usize,
+    /// Runs per later round, ≥ 1.
+    pub batch: usize,
+    /// Candidates scored per round. Default: 20 000.
+    #[serde(default = "default_candidates")]
+    pub candidates: usize,
+    /// Stop when the share of the candidates whose state is uncertain falls below this.
+    /// Default: 0.02.
+    #[serde(default = "default_stop")]
+    pub stop_uncertain_share: f64,
+    /// P(wrong) above which a point is uncertain. Default: 0.05.
+    #[serde(default = "default_uncertain_p")]
+    pub uncertain_p: f64,
+    /// Which uncertainty decides P(wrong): "latent" (default) or "run".
+    #[serde(default)]
+    pub uncertainty: Uncertainty,
+    /// Seed-to-seed SD of δmin (prior of the KS noise term). Default: the shipped dataset's.
+    #[serde(default = "default_noise_ks")]
+    pub noise_sd_ks: f64,
+    /// Seed-to-seed SD of φcaged (prior of the caging noise term). Default: the shipped dataset's.
+    #[serde(default = "default_noise_caging")]
+    pub noise_sd_caging: f64,
+    /// Random restarts of each hyper-parameter fit. Default: 2.
+    #[serde(default = "default_restarts")]
+    pub restarts: usize,
+    /// Seed of the design, the candidates and the fits. Default: 0.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_candidates() -> usize {
+    DEFAULT_CANDIDATES
+}
+fn default_stop() -> f64 {
+    0.02
+}
+fn default_uncertain_p() -> f64 {
+    UNCERTAIN_P
+}
+fn default_noise_ks() -> f64 {
+    SHIPPED_NOISE_DELTA_MIN
+}
+fn default_noise_caging() -> f64 {
+    SHIPPED_NOISE_PHI_CAGED
+}
+fn default_restarts() -> usize {
+    2
+}
+
+/// An explore spec as written.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExploreSpec {
+    /// Name (job names, the dataset card).
+    pub name: String,
+    /// Criteria to map: "ks", "caging" or both.
+    pub criteria: Vec<String>,
+    /// The box.
+    pub axes: ExploreAxes,
+    /// The protocol of every run (as in a grid).
+    pub protocol: Protocol,
+    /// The physics of every run (as in a grid).
+    #[serde(default)]
+    pub physics: Physics,
+    /// Base seed of the runs (`per_point` is ignored: every run is its own point).
+    #[serde(default)]
+    pub seeds: Seeds,
+    /// Budget, rounds and stopping rule.
+    pub explore: Settings,
+}
+
+/// A validated spec.
+#[derive(Clone, Debug)]
+pub struct Explore {
+    /// As written.
+    pub spec: ExploreSpec,
+    /// The spec's text.
+    pub text: String,
+    /// Where it was read from (for messages and the plan's provenance).
+    pub path: String,
+    /// The criteria.
+    pub criteria: Vec<Criterion>,
+    /// The box.
+    pub domain: Domain,
+}
+
+fn invalid(path: &str, message: String) -> SweepError {
+    SweepError::BadOption(format!("explore spec {path}: {message}"))
+}
+
+impl Explore {
+    /// Reads and validates a spec file.
+    pub fn from_file(path: &Path) -> Result<Self, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            SweepError::BadOption(format!("cannot read explore spec {}: {e}", path.display()))
+        })?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates spec TOML; `path` names it in errors.
+    pub fn from_toml(text: &str, path: &str) -> Result<Self, SweepError> {
+        let spec: ExploreSpec = toml::from_str(text).map_err(|e| invalid(path, e.to_string()))?;
+        let s = &spec.explore;
+        let bad = |m: String| invalid(path, m);
+        if spec.criteria.is_empty() {
+            return Err(bad(
+                "criteria = []: name at least one, e.g. criteria = [\"ks\", \"caging\"]".into(),
+            ));
+        }
+        let mut criteria = Vec::new();
+        for c in &spec.criteria {
+            let crit = Criterion::parse(c).ok_or_else(|| {
+                bad(format!(
+                    "criteria: {c:?} is not a criterion; use \"ks\" and/or \"caging\""
+                ))
+            })?;
+            if criteria.contains(&crit) {
+                return Err(bad(format!("criteria: {c:?} appears twice; name it once")));
+            }
+            criteria.push(crit);
+        }
+        if s.batch == 0 {
+            return Err(bad(
+                "explore.batch = 0: give at least 1 run per round, e.g. batch = 6".into(),
+            ));
+        }
+        if s.initial < 2 {
+            return Err(bad(format!(
+                "explore.initial = {}: round 0 needs at least 2 runs, e.g. initial = 12",
+                s.initial
+            )));
+        }
+        if s.budget < s.initial {
+            return Err(bad(format!(
+                "explore.budget = {} is below explore.initial = {} (the runs of round 0): raise \
+                 budget to at least {} or lower initial",
+                s.budget, s.initial, s.initial
+            )));
+        }
+        if !(CANDIDATE_LIMITS.0..=CANDIDATE_LIMITS.1).contains(&s.candidates) {
+            return Err(bad(format!(
+                "explore.candidates = {}: give {} to {}, e.g. the default {DEFAULT_CANDIDATES}",
+                s.candidates, CANDIDATE_LIMITS.0, CANDIDATE_LIMITS.1
+            )));
+        }
+        if !(s.stop_uncertain_share.is_finite() && (0.0..1.0).contains(&s.stop_uncertain_share)) {
+            return Err(bad(format!(
+                "explore.stop_uncertain_share = {}: give a share in [0, 1), e.g. 0.02 (0 = run \
+                 the whole budget)",
+                s.stop_uncertain_share
+            )));
+        }
+        if !(s.uncertain_p > 0.0 && s.uncertain_p < 0.5) {
+            return Err(bad(format!(
+                "explore.uncertain_p = {}: give a probability in (0, 0.5), e.g. 0.05",
+                s.uncertain_p
+            )));
+        }
+        for (key, v) in [
+            ("explore.noise_sd_ks", s.noise_sd_ks),
+            ("explore.noise_sd_caging", s.noise_sd_caging),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(format!(
+                    "{key} = {v}: give the criterion's seed-to-seed SD (> 0), e.g. the default"
+                )));
+            }
+        }
+        let names = ["n_particles", "amplitude_mm", "phase_shift_pi"];
+        let bounds = [
+            &spec.axes.n_particles,
+            &spec.axes.amplitude_mm,
+            &spec.axes.phase_shift_pi,
+        ];
+        let mut axes = Vec::new();
+        for (k, b) in bounds.iter().enumerate() {
+            let (lo, hi) = b.ends();
+            let key = format!("axes.{}", names[k]);
+            if !(lo.is_finite() && hi.is_finite()) {
+                return Err(bad(format!("{key}: the bounds must be finite numbers")));
+            }
+            if matches!(b, Bound::Range { .. }) && lo >= hi {
+                return Err(bad(format!(
+                    "{key}: the range {{ min = {lo}, max = {hi} }} is empty: give min < max, or \
+                     a single number to hold the axis fixed"
+                )));
+            }
+            if k == 0 && (lo.fract() != 0.0 || hi.fract() != 0.0) {
+                return Err(bad(format!(
+                    "{key}: N bounds {lo} and {hi} must be integers (numbers of beads)"
+                )));
+            }
+            axes.push(Axis {
+                name: names[k].to_string(),
+                lo,
+                hi,
+                integer: k == 0,
+            });
+        }
+        let domain = Domain { axes };
+        if domain.dim() == 0 {
+            return Err(bad(
+                "every axis is fixed: give at least one axis a range { min, max }".into(),
+            ));
+        }
+        // The grid's own checks (fill fraction, amplitude against the cell, θ range,
+        // protocol and physics) on the box's ends (and θ = π, where the pistons swing
+        // the most, when the range holds it).
+        let ends = |k: usize| {
+            let a = &domain.axes[k];
+            let mut v = vec![a.lo];
+            if a.hi > a.lo {
+                v.push(a.hi);
+            }
+            if k == 2 && a.lo < 1.0 && a.hi > 1.0 {
+                v.push(1.0);
+            }
+            v
+        };
+        let probe = GridSpec {
+            name: spec.name.clone(),
+            axes: Axes {
+                n_particles: AxisSpec::List(ends(0)),
+                amplitude_mm: AxisSpec::List(ends(1)),
+                phase_shift_pi: AxisSpec::List(ends(2)),
+            },
+            protocol: spec.protocol.clone(),
+            physics: spec.physics.clone(),
+            seeds: Seeds {
+                per_point: 1,
+                ..spec.seeds.clone()
+            },
+            replicas: Vec::new(),
+        };
+        Grid::from_spec(probe, path).map_err(|e| SweepError::BadOption(e.to_string()))?;
+        Ok(Self {
+            text: text.to_string(),
+            path: path.to_string(),
+            spec,
+            criteria,
+            domain,
+        })
+    }
+
+    /// The run config at a point (N, A, θ/π) with plan index `index`.
+    pub fn config(&self, point: &[f64], index: usize) -> RunConfig {
+        let s = &self.spec;
+        RunConfig {
+            n_particles: point[0].round() as usize,
+            amplitude_mm: point[1],
+            phase_shift_pi: point[2],
+            frequency_hz: s.physics.frequency_hz,
+            periods: s.protocol.periods,
+            transient: s.protocol.transient,
+            frames_per_period: s.protocol.frames_per_period,
+            dt_s: match s.protocol.dt_s {
+                crate::grid::DtSpec::Auto => None,
+                crate::grid::DtSpec::Fixed(dt) => Some(dt),
+            },
+            seed: point_seed(s.seeds.base, index, 0),
+            caging_every: s.protocol.caging_every,
+            gravity: s.physics.gravity,
+            max_overlap_fraction: s.physics.max_overlap_fraction,
+        }
+    }
+
+    /// The noise prior of each criterion, in the order of `criteria`.
+    pub fn noise_sd(&self) -> Vec<Option<f64>> {
+        self.criteria
+            .iter()
+            .map(|c| {
+                Some(match c {
+                    Criterion::Ks => self.spec.explore.noise_sd_ks,
+                    Criterion::Caging => self.spec.explore.noise_sd_caging,
+                })
+            })
+            .collect()
+    }
+
+    /// The options of round `round`'s proposal (`batch` runs).
+    pub fn propose_options(&self, round: usize, batch: usize) -> ProposeOptions {
+        let s = &self.spec.explore;
+        ProposeOptions {
+            criteria: self.criteria.clone(),
+            batch,
+            candidates: s.candidates,
+            seed: splitmix64(s.seed ^ (round as u64).wrapping_mul(0x9E37_79B9)),
+            noise_sd: self.noise_sd(),
+            restarts: s.restarts,
+            uncertain_p: s.uncertain_p,
+            uncertainty: s.uncertainty,
+        }
+    }
+}
+
+/// One round as stored in `DIR/rounds/NNN.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Round {
+    /// Round number (0 = the space-filling design).
+    pub round: usize,
+    /// Plan indices of its runs (empty in a final round).
+    pub indices: Vec<usize>,
+    /// Its points (N, A, θ/π).
+    pub points: Vec<Vec<f64>>,
+    /// Runs finished (done or failed) before it.
+    pub runs_before: usize,
+    /// The proposal it came from (None for round 0).
+    pub proposal: Option<Proposal>,
+    /// Why the exploration stopped here, in a final round (no runs).
+    pub stopped: Option<String>,
+}
+
+/// `DIR/rounds/NNN.json`.
+pub fn round_path(dir: &Path, round: usize) -> PathBuf {
+    dir.join(ROUNDS_DIR).join(format!("{round:03}.json"))
+}
+
+/// Every round file of the folder, in order (stops at the first gap).
+pub fn read_rounds(dir: &Path) -> Result<Vec<Round>, SweepError> {
+    let mut rounds = Vec::new();
+    loop {
+        let path = round_path(dir, rounds.len());
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => break,
+            Err(e) => return Err(SweepError::io(&path, e)),
+        };
+        let r: Round = serde_json::from_str(&text).map_err(|e| SweepError::CorruptPlan {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        rounds.push(r);
+    }
+    Ok(rounds)
+}
+
+/// What the folder needs next.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Next {
+    /// These plan indices of the current round are neither done nor failed: run them.
+    Run(Vec<usize>),
+    /// A new round was written (its number and run count).
+    Proposed(Round),
+    /// The exploration is over (the final round says why).
+    Finished(Round),
+}
+
+/// Binds `dir` to the spec (writes `DIR/explore.toml`), or checks that it already is.
+/// Only `explore.budget` and `explore.stop_uncertain_share` may differ from the folder's
+/// spec (to go on with more runs or a tighter rule).
+pub fn bind(dir: &Path, explore: &Explore) -> Result<(), SweepError> {
+    let path = dir.join(SPEC_FILE);
+    std::fs::create_dir_all(dir.join(ROUNDS_DIR))
+        .map_err(|e| SweepError::io(&dir.join(ROUNDS_DIR), e))?;
+    if path.exists() {
+        let old = Explore::from_file(&path)?;
+        let strip = |s: &ExploreSpec| {
+            let mut s = s.clone();
+            s.explore.budget = 0;
+            s.explore.stop_uncertain_share = 0.0;
+            s
+        };
+        if strip(&old.spec) != strip(&explore.spec) {
+            return Err(SweepError::PlanMismatch {
+                dir: dir.to_path_buf(),
+                message: format!(
+                    "the folder was explored with another spec ({}); only explore.budget and \
+                     explore.stop_uncertain_share may change",
+                    path.display()
+                ),
+            });
+        }
+        if old.text == explore.text {
+            return Ok(());
+        }
+    }
+    store::write_atomic(&path, explore.text.as_bytes(), true)
+}
+
+/// The observations of the finished runs (plan order) and how many runs failed.
+pub fn observations(dir: &Path, plan: &Plan) -> Result<(Vec<Observation>, Vec<usize>), SweepError> {
+    let mut obs = Vec::new();
+    let mut failed = Vec::new();
+    for p in &plan.points {
+        match store::read_point(dir, p)? {
+            Some(file) => {
+                let get = |k: &str| file.record.get(k).and_then(serde_json::Value::as_f64);
+                match (get("delta_min"), get("phi_caged")) {
+                    (Some(d), Some(c)) => obs.push(Observation {
+                        point: vec![
+                            p.config.n_particles as f64,
+                            p.config.amplitude_mm,
+                            p.config.phase_shift_pi,
+                        ],
+                        delta_min: d,
+                        phi_caged: c,
+                    }),
+                    _ => failed.push(p.index),
+                }
+            }
+            None if store::error_path(dir, p.index).exists() => failed.push(p.index),
+            None => {}
+        }
+    }
+    Ok((obs, failed))
+}
+
+fn write_round(dir: &Path, round: &Round) -> Result<(), SweepError> {
+    let path = round_path(dir, round.round);
+    let json = serde_json::to_vec_pretty(round).map_err(|e| SweepError::io(&path, e.into()))?;
+    store::write_atomic(&path, &json, true)
+}
+
+/// Extends the plan with the runs of `round` (no-op when it already holds them).
+fn extend_plan(dir: &Path, explore: &Explore, round: &Round) -> Result<(), SweepError> {
+    let mut plan = match Plan::read(dir) {
+        Ok(p) => p,
+        Err(SweepError::NoPlan(_)) => Plan {
+            format: PLAN_FORMAT,
+            grid_name: explore.spec.name.clone(),
+            grid_path: explore.path.clone(),
+            grid_toml: explore.text.clone(),
+            points: Vec::new(),
+        },
+        Err(e) => return Err(e),
+    };
+    for (&index, point) in round.indices.iter().zip(&round.points) {
+        if index < plan.points.len() {
+            continue;
+        }
+        if index != plan.points.len() {
+            return Err(SweepError::CorruptPlan {
+                path: Plan::path(dir),
+                message: format!(
+                    "round {} starts at index {index} but the plan has {} points",
+                    round.round,
+                    plan.points.len()
+                ),
+            });
+        }
+        plan.points.push(GridPoint {
+            index,
+            grid_index: index,
+            replica: 0,
+            config: explore.config(point, index),
+        });
+    }
+    plan.write(dir).map(|_| ())
+}
+
+/// One step of the state machine (module doc).
+pub fn step(dir: &Path, explore: &Explore) -> Result<Next, SweepError> {
+    bind(dir, explore)?;
+    let mut rounds = read_rounds(dir)?;
+    let settings = &explore.spec.explore;
+    // A final round that stopped on the budget is proposed again when the budget grew.
+    if let Some(last) = rounds.last()
+        && last.indices.is_empty()
+        && last
+            .stopped
+            .as_deref()
+            .is_some_and(|s| s.starts_with("budget"))
+        && last.runs_before < settings.budget
+    {
+        rounds.pop();
+    }
+    let Some(last) = rounds.last() else {
+        let design = design::maximin_lhs(settings.initial, explore.domain.dim(), settings.seed);
+        let points: Vec<Vec<f64>> = design.iter().map(|u| explore.domain.from_unit(u)).collect();
+        let round = Round {
+            round: 0,
+            indices: (0..points.len()).collect(),
+            points,
+            runs_before: 0,
+            proposal: None,
+            stopped: None,
+        };
+        write_round(dir, &round)?;
+        extend_plan(dir, explore, &round)?;
+        return Ok(Next::Proposed(round));
+    };
+    // A round file is written before the plan: finish a kill between the two.
+    extend_plan(dir, explore, last)?;
+    if last.stopped.is_some() {
+        return Ok(Next::Finished(last.clone()));
+    }
+    let plan = Plan::read(dir)?;
+    let (obs, failed) = observations(dir, &plan)?;
+    let finished = |i: &usize| failed.contains(i) || store::point_path(dir, *i).exists();
+    let pending: Vec<usize> = plan
+        .points
+        .iter()
+        .map(|p| p.index)
+        .filter(|i| !finished(i))
+        .collect();
+    if !pending.is_empty() {
+        return Ok(Next::Run(pending));
+    }
+    let planned = plan.points.len();
+    let k = last.round + 1;
+    let batch = settings.batch.min(settings.budget.saturating_sub(planned));
+    let warm: Vec<_> = last
+        .proposal
+        .as_ref()
+        .map(|p| p.fits.iter().map(|f| Some(f.hyper.clone())).collect())
+        .unwrap_or_default();
+    if obs.len() < 2 {
+        return Err(SweepError::BadOption(format!(
+            "{}: only {} of {planned} runs succeeded ({} failed: see `granclust sweep status \
+             --dir {}`); the surrogate needs at least 2",
+            dir.display(),
+            obs.len(),
+            failed.len(),
+            dir.display()
+        )));
+    }
+    let options = explore.propose_options(k, batch);
+    let proposal = propose::propose(&explore.domain, &obs, &options, &warm)
+        .map_err(|e| SweepError::BadOption(format!("round {k}: {e}")))?;
+    let stopped = if batch == 0 {
+        Some(format!("budget: {planned} runs of {}", settings.budget))
+    } else if proposal.uncertain_share < settings.stop_uncertain_share {
+        Some(format!(
+            "uncertain share {:.4} < stop_uncertain_share {}",
+            proposal.uncertain_share, settings.stop_uncertain_share
+        ))
+    } else {
+        None
+    };
+    let points = if stopped.is_some() {
+        Vec::new()
+    } else {
+        proposal.points.clone()
+    };
+    let round = Round {
+        round: k,
+        indices: (planned..planned + points.len()).collect(),
+        points,
+        runs_before: planned,
+        proposal: Some(proposal),
+        stopped: stopped.clone(),
+    };
+    write_round(dir, &round)?;
+    extend_plan(dir, explore, &round)?;
+    Ok(if stopped.is_some() {
+        Next::Finished(round)
+    } else {
+        Next::Proposed(round)
+    })
+}
