@@ -225,43 +225,120 @@ pub fn uncertain_share(per_criterion: &[Vec<(bool, f64)>], level: f64) -> f64 {
     count as f64 / m as f64
 }
 
-/// Picks `batch` candidates greedily by straddle score, with the correlation penalty
-/// of the module doc. `available[j] == false` excludes candidate j (already run, in the
-/// retrospective mode). Returns candidate indices in pick order.
+/// Candidates closer than this (unit cube, per √dim) to a pick of the same batch are
+/// never picked with it: no batch of near-copies, whatever the noise.
+pub const MIN_BATCH_DISTANCE: f64 = 0.02;
+/// Candidates whose P(wrong) is below this take no part in a batch (they are settled).
+const SETTLED_P: f64 = 1e-6;
+
+/// Picks `batch` candidates greedily by P(wrong), as a *kriging believer* batch
+/// (Ginsbourger, Le Riche & Carraro 2010): after each pick every candidate's variance
+/// is the posterior's conditioned on noisy runs at the picks so far (the mean is kept,
+/// as if each run returned its predicted value), `σ²_B(x) = σ²(x) − cᵀ (C + σn² I)⁻¹ c`
+/// with `c` the posterior covariances between x and the picks and `C` among the picks,
+/// and its P(wrong) is recomputed. A pick thus settles its neighbours by as much as one
+/// run there would: much where the noise is small against the latent SD, little where
+/// it is not (there a nearby run is worth doing too). Besides, no two picks of one batch
+/// lie within [`MIN_BATCH_DISTANCE`]·√dim of each other. `posts[k][j]` is criterion k's
+/// latent posterior at candidate j; `available[j] == false` excludes candidate j (already
+/// run, in the retrospective mode). Returns candidate indices in pick order.
+///
+/// A first version multiplied each score by `1 − ρ(x, pick)`, the kernel correlation:
+/// where the fit finds an axis irrelevant (φcaged against θ, ℓ ≈ 20 box widths) that
+/// allowed one pick per N in a batch, and it mapped caging worse than no penalty at
+/// all on the shipped dataset (docs/explore.md).
 pub fn select_batch(
     surrogates: &[Surrogate],
     candidates: &[Vec<f64>],
-    per_criterion: &[Vec<(bool, f64)>],
+    posts: &[Vec<Posterior>],
     available: &[bool],
     batch: usize,
 ) -> Vec<usize> {
     let m = candidates.len();
-    // score[k][j]: criterion k's penalised P(wrong) at candidate j.
-    let mut score: Vec<Vec<f64>> = per_criterion
+    let score_of = |sur: &Surrogate, mean: f64, var: f64| {
+        let p = Posterior {
+            mean,
+            sd: var.max(0.0).sqrt(),
+        };
+        p_wrong(sur.decision_posterior(p), sur.criterion.threshold())
+    };
+    let mut score: Vec<Vec<f64>> = surrogates
         .iter()
-        .map(|s| s.iter().map(|&(_, p)| p).collect())
+        .zip(posts)
+        .map(|(s, ps)| {
+            ps.iter()
+                .map(|p| score_of(s, p.mean, p.sd * p.sd))
+                .collect()
+        })
         .collect();
-    let mut taken = vec![false; m];
-    let mut picks = Vec::with_capacity(batch);
+    let best_score =
+        |score: &Vec<Vec<f64>>, j: usize| score.iter().map(|s| s[j]).fold(0.0, f64::max);
+    let active: Vec<usize> = (0..m)
+        .filter(|&j| available[j] && best_score(&score, j) > SETTLED_P)
+        .collect();
+    let dim = candidates.first().map_or(1, Vec::len).max(1);
+    let min_d2 = MIN_BATCH_DISTANCE * MIN_BATCH_DISTANCE * dim as f64;
+    let mut excluded = vec![false; m];
+    let mut picks: Vec<usize> = Vec::with_capacity(batch);
+    // cov[k][q][a]: criterion k's posterior covariance between active candidate a and pick q.
+    let mut cov: Vec<Vec<Vec<f64>>> = vec![Vec::new(); surrogates.len()];
     for _ in 0..batch {
-        let mut best: Option<(usize, f64)> = None;
+        let pick = (0..m)
+            .filter(|&j| available[j] && !excluded[j])
+            .max_by(|&a, &b| {
+                best_score(&score, a)
+                    .total_cmp(&best_score(&score, b))
+                    .then(b.cmp(&a))
+            });
+        let Some(pick) = pick else { break };
+        picks.push(pick);
         for j in 0..m {
-            if !available[j] || taken[j] {
-                continue;
-            }
-            let s = score.iter().map(|s| s[j]).fold(0.0, f64::max);
-            if best.is_none_or(|(_, b)| s > b) {
-                best = Some((j, s));
+            let d2: f64 = candidates[j]
+                .iter()
+                .zip(&candidates[pick])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum();
+            if d2 < min_d2 {
+                excluded[j] = true;
             }
         }
-        let Some((pick, _)) = best else { break };
-        taken[pick] = true;
-        picks.push(pick);
+        let act: Vec<&[f64]> = active.iter().map(|&j| candidates[j].as_slice()).collect();
         for (k, sur) in surrogates.iter().enumerate() {
-            for j in 0..m {
-                if available[j] && !taken[j] && score[k][j] > 0.0 {
-                    score[k][j] *= 1.0 - sur.gp.correlation(&candidates[j], &candidates[pick]);
+            cov[k].push(sur.gp.posterior_cov(&act, &candidates[pick]));
+            let noise_var = sur.gp.noise_sd().powi(2);
+            // A = C + σn² I over the picks, and its Cholesky factor.
+            let b = picks.len();
+            let pos: Vec<Option<usize>> =
+                picks.iter().map(|p| active.binary_search(p).ok()).collect();
+            let mut a = vec![0.0; b * b];
+            for q in 0..b {
+                for r in 0..b {
+                    a[q * b + r] = match pos[r] {
+                        Some(ar) => cov[k][q][ar],
+                        // A settled pick (only when every candidate is settled): its
+                        // covariances are taken as nil.
+                        None => 0.0,
+                    };
                 }
+                a[q * b + q] = a[q * b + q].max(0.0) + noise_var + 1e-12;
+            }
+            // Symmetrise (the two triangles come from different solves).
+            for q in 0..b {
+                for r in 0..q {
+                    let v = 0.5 * (a[q * b + r] + a[r * b + q]);
+                    a[q * b + r] = v;
+                    a[r * b + q] = v;
+                }
+            }
+            if !crate::gp::cholesky(&mut a, b) {
+                continue;
+            }
+            for (ai, &j) in active.iter().enumerate() {
+                let mut c: Vec<f64> = (0..b).map(|q| cov[k][q][ai]).collect();
+                crate::gp::solve_lower(&a, b, &mut c);
+                let reduction: f64 = c.iter().map(|v| v * v).sum();
+                let p = posts[k][j];
+                score[k][j] = score_of(sur, p.mean, p.sd * p.sd - reduction);
             }
         }
     }

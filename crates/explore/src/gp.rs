@@ -146,7 +146,7 @@ pub fn matern52(r: f64) -> f64 {
 }
 
 /// In-place Cholesky factor (lower, row-major) of the n × n matrix `a`; false if not PD.
-fn cholesky(a: &mut [f64], n: usize) -> bool {
+pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
         let mut s = a[j * n + j];
         for k in 0..j {
@@ -201,7 +201,7 @@ fn inverse_from_factor(l: &[f64], n: usize) -> Vec<f64> {
 }
 
 /// Solves L z = b (L lower, row-major) in place.
-fn solve_lower(l: &[f64], n: usize, b: &mut [f64]) {
+pub(crate) fn solve_lower(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
@@ -533,6 +533,41 @@ impl Gp {
             .map(|((x, y), l)| (x - y).powi(2) * (-2.0 * l).exp())
             .sum();
         matern52(r2.sqrt())
+    }
+
+    /// Signal variance σf² (standardised units).
+    fn signal_var(&self) -> f64 {
+        self.hyper.log_signal_var.exp()
+    }
+
+    /// Posterior covariance of f between each of `points` and `p` (target units²):
+    /// `k(x, p) − k*(x)ᵀ K⁻¹ k*(p)`.
+    pub fn posterior_cov(&self, points: &[&[f64]], p: &[f64]) -> Vec<f64> {
+        let (n, d) = (self.n, self.d);
+        let inv_l2: Vec<f64> = self
+            .hyper
+            .log_length
+            .iter()
+            .map(|l| (-2.0 * l).exp())
+            .collect();
+        let sf2 = self.signal_var();
+        let k = |a: &[f64], b: &[f64]| {
+            let r2: f64 = (0..d).map(|j| (a[j] - b[j]).powi(2) * inv_l2[j]).sum();
+            sf2 * matern52(r2.sqrt())
+        };
+        let mut w: Vec<f64> = (0..n).map(|i| k(&self.x[i * d..(i + 1) * d], p)).collect();
+        solve_lower(&self.chol, n, &mut w);
+        solve_upper_t(&self.chol, n, &mut w);
+        let scale = self.y_sd * self.y_sd;
+        points
+            .iter()
+            .map(|x| {
+                let kx: f64 = (0..n)
+                    .map(|i| k(&self.x[i * d..(i + 1) * d], x) * w[i])
+                    .sum();
+                scale * (k(x, p) - kx)
+            })
+            .collect()
     }
 
     /// Posterior of f at every point of `points` (unit cube): one blocked triangular

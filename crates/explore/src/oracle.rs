@@ -335,10 +335,10 @@ pub fn explore_once(
                 &warm,
                 options.uncertainty,
             )?;
-            let per: Vec<_> = surrogates.iter().map(|s| s.states(&unit)).collect();
+            let posts: Vec<_> = surrogates.iter().map(|s| s.predict(&unit)).collect();
             let available: Vec<bool> = run.iter().map(|r| !r).collect();
             let picks =
-                acquire::select_batch(&surrogates, &unit, &per, &available, target - runs.len());
+                acquire::select_batch(&surrogates, &unit, &posts, &available, target - runs.len());
             for p in picks {
                 run[p] = true;
                 runs.push(p);

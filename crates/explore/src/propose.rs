@@ -125,9 +125,17 @@ pub fn propose(
 ) -> Result<Proposal, GpError> {
     let surrogates = fit(domain, runs, options, warm)?;
     let cands = candidate_set(domain, options.candidates, options.seed);
-    let per: Vec<_> = surrogates.iter().map(|s| s.states(&cands)).collect();
+    let posts: Vec<_> = surrogates.iter().map(|s| s.predict(&cands)).collect();
+    let per: Vec<_> = surrogates
+        .iter()
+        .zip(&posts)
+        .map(|(s, ps)| {
+            let d: Vec<_> = ps.iter().map(|p| s.decision_posterior(*p)).collect();
+            acquire::states(s.criterion, &d)
+        })
+        .collect();
     let available = vec![true; cands.len()];
-    let picks = acquire::select_batch(&surrogates, &cands, &per, &available, options.batch);
+    let picks = acquire::select_batch(&surrogates, &cands, &posts, &available, options.batch);
     let free = domain.free();
     let fits = surrogates
         .iter()
