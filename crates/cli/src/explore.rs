@@ -41,6 +41,11 @@ pub struct Args {
     /// No progress bar: one line per finished point.
     #[arg(long)]
     no_progress: bool,
+    /// After the exploration finished: draw this many fresh points uniformly in the box
+    /// (never shown to it), write the map's predictions there, run them into DIR/check and
+    /// compare (a rerun resumes the check).
+    #[arg(long, value_name = "K", conflicts_with = "slurm")]
+    check: Option<usize>,
     /// Print the sbatch job array of the current round instead of running it locally.
     #[arg(long, requires = "spec")]
     slurm: bool,
@@ -149,6 +154,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     round.round.saturating_sub(1),
                     round.stopped.as_deref().unwrap_or("stopped"),
                 );
+                if let Some(k) = args.check {
+                    return run_check(dir, &explore, k, options, args.no_progress);
+                }
                 println!(
                     "next: granclust sweep collect --dir {} --out DATASET.csv; granclust report --explore {} --out REPORT",
                     dir.display(),
@@ -158,6 +166,78 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
     }
+}
+
+/// Plans (or resumes) the check points, runs them and prints predicted against simulated.
+fn run_check(
+    dir: &Path,
+    explore: &Explore,
+    count: usize,
+    options: RunOptions,
+    no_progress: bool,
+) -> anyhow::Result<ExitCode> {
+    let preds = explore::plan_check(dir, explore, count).map_err(sweep_error)?;
+    let check_dir = dir.join(explore::CHECK_DIR);
+    eprintln!(
+        "{}: {} check points drawn after the exploration (map of {} runs; predictions in {})",
+        check_dir.display(),
+        preds.points.len(),
+        preds.runs,
+        check_dir.join(explore::CHECK_PREDICTIONS).display()
+    );
+    run_with_progress(
+        &check_dir,
+        Points::Selection(granclust_dataset::sweep::Selection::All),
+        options,
+        no_progress,
+    )?;
+    let (points, planned) = explore::check_result(dir).map_err(sweep_error)?;
+    let mut agree = vec![0usize; explore.criteria.len()];
+    for p in &points {
+        let cells: Vec<String> = p
+            .criteria
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                if c.predicted == c.simulated {
+                    agree[k] += 1;
+                }
+                format!(
+                    "{}: predicted {} ({:.4}, P(wrong) {:.3}), simulated {} ({:.4})",
+                    c.criterion.name(),
+                    c.predicted,
+                    c.predicted_value,
+                    c.p_wrong,
+                    c.simulated,
+                    c.simulated_value
+                )
+            })
+            .collect();
+        println!(
+            "N = {}, A = {:.3} mm, θ/π = {}: {}",
+            p.point[0],
+            p.point[1],
+            p.point[2],
+            cells.join("; ")
+        );
+    }
+    for (k, c) in explore.criteria.iter().enumerate() {
+        println!(
+            "{}: {} of {} check points agree ({} planned)",
+            c.name(),
+            agree[k],
+            points.len(),
+            planned
+        );
+    }
+    let result = serde_json::json!({
+        "points": points,
+        "planned": planned,
+        "agree": explore.criteria.iter().zip(&agree).map(|(c, a)| (c.name(), *a)).collect::<std::collections::BTreeMap<_, _>>(),
+    });
+    let path = check_dir.join("result.json");
+    store::write_atomic(&path, &serde_json::to_vec_pretty(&result)?, true).map_err(sweep_error)?;
+    Ok(ExitCode::SUCCESS)
 }
 
 fn slurm_round(

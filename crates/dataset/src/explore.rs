@@ -698,3 +698,264 @@ pub fn step(dir: &Path, explore: &Explore) -> Result<Next, SweepError> {
         Next::Proposed(round)
     })
 }
+
+/// Sub-folder of the check runs: a sweep folder of points drawn after the exploration.
+pub const CHECK_DIR: &str = "check";
+/// File of the explored map's predictions at the check points, written before they run.
+pub const CHECK_PREDICTIONS: &str = "predictions.json";
+/// Mixed into the seeds of the check points and of their runs, so that neither repeats
+/// the exploration's.
+const CHECK_TAG: u64 = 0xC4EC_C4EC_C4EC_C4EC;
+
+/// The explored map: one surrogate per criterion with the last proposal's
+/// hyper-parameters, conditioned on every finished run.
+pub fn final_surrogates(
+    dir: &Path,
+    explore: &Explore,
+) -> Result<(Vec<granclust_explore::Surrogate>, Vec<Observation>), SweepError> {
+    let rounds = read_rounds(dir)?;
+    let plan = Plan::read(dir)?;
+    let (obs, _) = observations(dir, &plan)?;
+    let Some(fits) = rounds.iter().rev().find_map(|r| r.proposal.as_ref()) else {
+        return Err(SweepError::BadOption(format!(
+            "{}: no round has been fitted yet; run the exploration past round 0 first",
+            dir.display()
+        )));
+    };
+    let x: Vec<Vec<f64>> = obs
+        .iter()
+        .map(|o| explore.domain.to_unit(&o.point))
+        .collect();
+    let surrogates = fits
+        .fits
+        .iter()
+        .map(|f| {
+            let y: Vec<f64> = obs
+                .iter()
+                .map(|o| f.criterion.transform(o.value(f.criterion)))
+                .collect();
+            granclust_explore::Gp::condition(&x, &y, f.hyper.clone())
+                .map(|gp| granclust_explore::Surrogate {
+                    criterion: f.criterion,
+                    gp,
+                    uncertainty: explore.spec.explore.uncertainty,
+                })
+                .map_err(|e| SweepError::BadOption(format!("the final map: {e}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((surrogates, obs))
+}
+
+/// The map's prediction at one point, per criterion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Prediction {
+    /// The criterion.
+    pub criterion: Criterion,
+    /// Predictive mean of its value.
+    pub mean: f64,
+    /// Predictive SD of the latent value.
+    pub sd: f64,
+    /// Predicted state: "cluster" or "gas".
+    pub state: String,
+    /// P(wrong) of that state.
+    pub p_wrong: f64,
+}
+
+/// The predictions at `points` (box units).
+pub fn predict_at(
+    explore: &Explore,
+    surrogates: &[granclust_explore::Surrogate],
+    points: &[Vec<f64>],
+) -> Vec<Vec<Prediction>> {
+    let unit: Vec<Vec<f64>> = points.iter().map(|p| explore.domain.to_unit(p)).collect();
+    let per: Vec<Vec<Prediction>> = surrogates
+        .iter()
+        .map(|s| {
+            let posts = s.predict(&unit);
+            posts
+                .iter()
+                .map(|&p| {
+                    let d = s.decision_posterior(p);
+                    let cluster = s.criterion.is_cluster(p.mean);
+                    Prediction {
+                        criterion: s.criterion,
+                        mean: p.mean,
+                        sd: p.sd,
+                        state: if cluster { "cluster" } else { "gas" }.into(),
+                        p_wrong: granclust_explore::acquire::p_wrong(d, s.criterion.threshold()),
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    (0..points.len())
+        .map(|i| per.iter().map(|c| c[i].clone()).collect())
+        .collect()
+}
+
+/// The check points and the explored map's predictions there, fixed before they run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CheckPredictions {
+    /// Runs of the exploration the map was conditioned on.
+    pub runs: usize,
+    /// Seed the points were drawn with.
+    pub seed: u64,
+    /// The points (N, A, θ/π).
+    pub points: Vec<Vec<f64>>,
+    /// Per point, per criterion.
+    pub predictions: Vec<Vec<Prediction>>,
+}
+
+/// Draws `count` check points uniformly in the box (seeded apart from the exploration),
+/// writes the map's predictions there and a sweep plan of their runs into `DIR/check`.
+/// A folder that already holds them is kept as it is (same count required).
+pub fn plan_check(
+    dir: &Path,
+    explore: &Explore,
+    count: usize,
+) -> Result<CheckPredictions, SweepError> {
+    let check = dir.join(CHECK_DIR);
+    let pred_path = check.join(CHECK_PREDICTIONS);
+    if pred_path.exists() {
+        let text =
+            std::fs::read_to_string(&pred_path).map_err(|e| SweepError::io(&pred_path, e))?;
+        let old: CheckPredictions =
+            serde_json::from_str(&text).map_err(|e| SweepError::CorruptPlan {
+                path: pred_path.clone(),
+                message: e.to_string(),
+            })?;
+        if old.points.len() != count {
+            return Err(SweepError::BadOption(format!(
+                "--check {count}: {} already holds {} check points drawn earlier; give --check {} \
+                 or move the folder away",
+                check.display(),
+                old.points.len(),
+                old.points.len()
+            )));
+        }
+        return Ok(old);
+    }
+    if count == 0 {
+        return Err(SweepError::BadOption(
+            "--check 0: give the number of check points, e.g. --check 6".into(),
+        ));
+    }
+    let (surrogates, obs) = final_surrogates(dir, explore)?;
+    let seed = splitmix64(explore.spec.explore.seed ^ CHECK_TAG);
+    let mut state = seed;
+    let dim = explore.domain.dim();
+    let points: Vec<Vec<f64>> = (0..count)
+        .map(|_| {
+            let u: Vec<f64> = (0..dim)
+                .map(|_| {
+                    state = splitmix64(state);
+                    (state >> 11) as f64 / (1u64 << 53) as f64
+                })
+                .collect();
+            explore.domain.from_unit(&u)
+        })
+        .collect();
+    let predictions = predict_at(explore, &surrogates, &points);
+    let out = CheckPredictions {
+        runs: obs.len(),
+        seed,
+        points: points.clone(),
+        predictions,
+    };
+    std::fs::create_dir_all(store::points_dir(&check)).map_err(|e| SweepError::io(&check, e))?;
+    let json = serde_json::to_vec_pretty(&out).map_err(|e| SweepError::io(&pred_path, e.into()))?;
+    store::write_atomic(&pred_path, &json, false)?;
+    let base = splitmix64(explore.spec.seeds.base ^ CHECK_TAG);
+    let plan = Plan {
+        format: PLAN_FORMAT,
+        grid_name: format!("{}-check", explore.spec.name),
+        grid_path: explore.path.clone(),
+        grid_toml: explore.text.clone(),
+        points: points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let mut config = explore.config(p, i);
+                config.seed = point_seed(base, i, 0);
+                GridPoint {
+                    index: i,
+                    grid_index: i,
+                    replica: 0,
+                    config,
+                }
+            })
+            .collect(),
+    };
+    plan.write(&check)?;
+    Ok(out)
+}
+
+/// One check point: predicted against simulated, per criterion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CheckPoint {
+    /// (N, A, θ/π).
+    pub point: Vec<f64>,
+    /// Per criterion: (criterion, predicted state, P(wrong), simulated value, simulated state).
+    pub criteria: Vec<CheckCriterion>,
+}
+
+/// One criterion at a check point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CheckCriterion {
+    /// The criterion.
+    pub criterion: Criterion,
+    /// The map's predicted state.
+    pub predicted: String,
+    /// Its P(wrong).
+    pub p_wrong: f64,
+    /// Predicted mean value.
+    pub predicted_value: f64,
+    /// The run's value.
+    pub simulated_value: f64,
+    /// The run's state.
+    pub simulated: String,
+}
+
+/// The check's outcome so far: every finished check run against its prediction.
+pub fn check_result(dir: &Path) -> Result<(Vec<CheckPoint>, usize), SweepError> {
+    let check = dir.join(CHECK_DIR);
+    let pred_path = check.join(CHECK_PREDICTIONS);
+    let text = std::fs::read_to_string(&pred_path).map_err(|e| SweepError::io(&pred_path, e))?;
+    let preds: CheckPredictions =
+        serde_json::from_str(&text).map_err(|e| SweepError::CorruptPlan {
+            path: pred_path.clone(),
+            message: e.to_string(),
+        })?;
+    let plan = Plan::read(&check)?;
+    let (obs, _) = observations(&check, &plan)?;
+    let mut out = Vec::new();
+    for o in &obs {
+        let Some(i) = preds.points.iter().position(|p| {
+            (p[0] - o.point[0]).abs() < 0.5
+                && (p[1] - o.point[1]).abs() < 1e-9
+                && (p[2] - o.point[2]).abs() < 1e-9
+        }) else {
+            continue;
+        };
+        let criteria = preds.predictions[i]
+            .iter()
+            .map(|p| {
+                let v = o.value(p.criterion);
+                let cluster = p.criterion.is_cluster(p.criterion.transform(v));
+                CheckCriterion {
+                    criterion: p.criterion,
+                    predicted: p.state.clone(),
+                    p_wrong: p.p_wrong,
+                    predicted_value: p.mean,
+                    simulated_value: v,
+                    simulated: if cluster { "cluster" } else { "gas" }.into(),
+                }
+            })
+            .collect();
+        out.push(CheckPoint {
+            point: o.point.clone(),
+            criteria,
+        });
+    }
+    Ok((out, preds.points.len()))
+}
