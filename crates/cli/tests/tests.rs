@@ -2,6 +2,7 @@
 
 mod bench;
 mod cpu;
+mod explore;
 mod shipped;
 mod simulate;
 mod study;

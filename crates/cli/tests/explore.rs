@@ -1,0 +1,245 @@
+//! `granclust explore`: bad specs, resume after kill -9, the check points and the oracle.
+
+use std::path::Path;
+use std::process::Command;
+
+fn granclust() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granclust"))
+}
+
+/// A seconds-long exploration: N ∈ [200, 400], A ∈ [2, 3] mm at θ = π, 3 periods of
+/// 12 frames (the quick grid's protocol), 10 runs in rounds of 4, 3, 3.
+const TINY: &str = r#"name = "tiny"
+criteria = ["ks", "caging"]
+[axes]
+n_particles = { min = 200, max = 400 }
+amplitude_mm = { min = 2.0, max = 3.0 }
+phase_shift_pi = 1.0
+[protocol]
+periods = 3
+transient = 1
+frames_per_period = 12
+caging_every = 1
+[explore]
+budget = 10
+initial = 4
+batch = 3
+candidates = 2000
+stop_uncertain_share = 0.0
+"#;
+
+fn explore_args(spec: &Path, dir: &Path) -> Vec<String> {
+    vec![
+        "explore".into(),
+        "--spec".into(),
+        spec.display().to_string(),
+        "--dir".into(),
+        dir.display().to_string(),
+        "--threads".into(),
+        "1".into(),
+        "--no-progress".into(),
+    ]
+}
+
+fn bad_spec(replace: (&str, &str)) -> (i32, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("bad.toml");
+    assert!(TINY.contains(replace.0), "{}", replace.0);
+    std::fs::write(&spec, TINY.replace(replace.0, replace.1)).unwrap();
+    let out = granclust()
+        .args(explore_args(&spec, &dir.path().join("d")))
+        .output()
+        .unwrap();
+    assert!(
+        !dir.path().join("d").exists(),
+        "a bad spec created the folder"
+    );
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
+}
+
+#[test]
+fn bad_specs_exit_2_naming_the_key_and_the_fix() {
+    let (code, err) = bad_spec(("{ min = 200, max = 400 }", "{ min = 400, max = 200 }"));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("axes.n_particles") && err.contains("give min < max"),
+        "{err}"
+    );
+    let (code, err) = bad_spec(("budget = 10", "budget = 3"));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("explore.budget = 3") && err.contains("raise budget"),
+        "{err}"
+    );
+    let (code, err) = bad_spec(("batch = 3", "batch = 3\nbatchsize = 4"));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("unknown field `batchsize`") && err.contains("bad.toml"),
+        "{err}"
+    );
+    assert!(err.contains("line"), "{err}");
+    let (code, err) = bad_spec(("batch = 3", "batch = 0"));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("explore.batch = 0") && err.contains("at least 1"),
+        "{err}"
+    );
+    let (code, err) = bad_spec((
+        "amplitude_mm = { min = 2.0, max = 3.0 }",
+        "amplitude_mm = { min = 2.0, max = 30.0 }",
+    ));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("amplitude"), "{err}");
+}
+
+fn rounds(dir: &Path) -> Vec<serde_json::Value> {
+    let mut out = Vec::new();
+    for k in 0.. {
+        let path = dir.join("rounds").join(format!("{k:03}.json"));
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            break;
+        };
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        out.push(serde_json::json!({"indices": v["indices"], "points": v["points"], "stopped": v["stopped"]}));
+    }
+    out
+}
+
+#[test]
+fn resume_after_kill_9_proposes_the_rounds_of_an_uninterrupted_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("tiny.toml");
+    std::fs::write(&spec, TINY).unwrap();
+    let whole = tmp.path().join("whole");
+    let out = granclust()
+        .args(explore_args(&spec, &whole))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let want = rounds(&whole);
+    assert_eq!(want.len(), 4, "{want:?}"); // rounds 0, 1, 2 and the final one
+    // Killed twice, at a point file and in the middle of the next rounds, then resumed.
+    let cut = tmp.path().join("cut");
+    for wait_points in [2, 6] {
+        let mut child = granclust().args(explore_args(&spec, &cut)).spawn().unwrap();
+        let points = cut.join("points");
+        let start = std::time::Instant::now();
+        let finished = || {
+            std::fs::read_dir(&points).map_or(0, |d| {
+                d.filter_map(Result::ok)
+                    .filter(|e| {
+                        let name = e.file_name().to_string_lossy().to_string();
+                        name.ends_with(".json") && !name.starts_with('.')
+                    })
+                    .count()
+            })
+        };
+        while finished() < wait_points && start.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+    }
+    let out = granclust()
+        .args(explore_args(&spec, &cut))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(rounds(&cut), want);
+    // The folder collects into the usual dataset CSV: one row per run.
+    let csv = tmp.path().join("cut.csv");
+    let out = granclust()
+        .args(["sweep", "collect", "--dir"])
+        .arg(&cut)
+        .arg("--out")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 11);
+}
+
+#[test]
+fn check_points_are_predicted_before_they_run_and_compared_after() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("tiny.toml");
+    std::fs::write(&spec, TINY.replace("budget = 10", "budget = 7")).unwrap();
+    let dir = tmp.path().join("d");
+    let mut args = explore_args(&spec, &dir);
+    args.extend(["--check".into(), "3".into()]);
+    let out = granclust().args(&args).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("check points agree (3 planned)"), "{text}");
+    let preds: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("check/predictions.json")).unwrap())
+            .unwrap();
+    assert_eq!(preds["runs"], 7);
+    assert_eq!(preds["points"].as_array().unwrap().len(), 3);
+    // The exploration never saw them: its plan still has 7 runs.
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["points"].as_array().unwrap().len(), 7);
+}
+
+#[test]
+fn the_oracle_prints_a_learning_curve_beside_random_and_sub_grid_sampling() {
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/vipgran-693.csv");
+    let out = granclust()
+        .args([
+            "explore",
+            "--oracle",
+            shipped,
+            "--criterion",
+            "ks",
+            "--budget",
+            "40",
+        ])
+        .args(["--batch", "10", "--initial", "20", "--seeds", "2", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(
+        rows.iter()
+            .map(|r| r["runs"].as_u64().unwrap())
+            .collect::<Vec<_>>(),
+        [20, 30, 40]
+    );
+    for r in rows {
+        for s in ["explore", "random", "subgrid"] {
+            let a = r[s]["ks"]["mean"].as_f64().unwrap();
+            assert!((0.5..=1.0).contains(&a), "{s}: {a}");
+        }
+    }
+    assert_eq!(v["points"], 693);
+    let bad = granclust()
+        .args(["explore", "--oracle", shipped, "--batch", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
