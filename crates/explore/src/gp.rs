@@ -86,13 +86,14 @@ pub struct FitOptions {
     pub noise_sd: Option<f64>,
     /// SD of that prior in log σn² (natural log). Default: 1 (a factor e² ≈ 7 in variance).
     pub noise_prior_log_sd: f64,
-    /// Random starts beside the default one and the warm start. Default: 2.
+    /// Random starts beside the default one, in a cold fit (none with a warm start). Default: 2.
     pub restarts: usize,
     /// BFGS iterations per start. Default: 80.
     pub max_iter: usize,
     /// Seed of the random starts.
     pub seed: u64,
-    /// A previous fit's hyper-parameters to start from (same dimension), if any.
+    /// A previous fit's hyper-parameters to start from (same dimension), if any: then the
+    /// only start.
     pub warm: Option<Hyper>,
 }
 
@@ -244,8 +245,17 @@ impl Objective<'_> {
         r2
     }
 
-    /// (f, ∇f, L, α) at θ.
+    /// (f, ∇f) at θ.
     fn eval(&self, theta: &[f64]) -> Option<(f64, Vec<f64>)> {
+        self.eval_with(theta, true)
+    }
+
+    /// f at θ alone (a line-search trial: no K⁻¹, the gradient's n³/2).
+    fn value(&self, theta: &[f64]) -> Option<f64> {
+        self.eval_with(theta, false).map(|(f, _)| f)
+    }
+
+    fn eval_with(&self, theta: &[f64], want_grad: bool) -> Option<(f64, Vec<f64>)> {
         let (n, d) = (self.n, self.d);
         let h = Hyper::from_vec(theta);
         let inv_l2: Vec<f64> = h.log_length.iter().map(|l| (-2.0 * l).exp()).collect();
@@ -272,6 +282,9 @@ impl Objective<'_> {
         solve_upper_t(&l, n, &mut alpha);
         let log_det: f64 = (0..n).map(|i| l[i * n + i].ln()).sum::<f64>() * 2.0;
         let lml = -0.5 * quad - 0.5 * log_det - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
+        if !want_grad {
+            return Some((-lml + self.penalties(theta, None), Vec::new()));
+        }
 
         let kinv = inverse_from_factor(&l, n);
         // ∂LML/∂θ_p = ½ tr((ααᵀ − K⁻¹) ∂K/∂θ_p), W symmetric: sum over i ≥ j.
@@ -294,12 +307,21 @@ impl Objective<'_> {
                 }
             }
         }
-        let mut f = -lml;
         let mut g: Vec<f64> = grad.iter().map(|v| -v).collect();
+        let f = -lml + self.penalties(theta, Some(&mut g));
+        Some((f, g))
+    }
+
+    /// The noise prior's and the bounds' share of f (and of ∇f, when given).
+    fn penalties(&self, theta: &[f64], mut g: Option<&mut Vec<f64>>) -> f64 {
+        let d = self.d;
+        let mut f = 0.0;
         if let Some((mu, s)) = self.noise_prior {
             let t = theta[d + 1] - mu;
             f += 0.5 * t * t / (s * s);
-            g[d + 1] += t / (s * s);
+            if let Some(g) = g.as_deref_mut() {
+                g[d + 1] += t / (s * s);
+            }
         }
         for (p, &v) in theta.iter().enumerate() {
             let (lo, hi) = if p < d {
@@ -309,15 +331,19 @@ impl Objective<'_> {
             } else {
                 LOG_SN2_BOUNDS
             };
-            if v < lo {
-                f += 0.5 * BOUND_PENALTY * (v - lo) * (v - lo);
-                g[p] += BOUND_PENALTY * (v - lo);
+            let excess = if v < lo {
+                v - lo
             } else if v > hi {
-                f += 0.5 * BOUND_PENALTY * (v - hi) * (v - hi);
-                g[p] += BOUND_PENALTY * (v - hi);
+                v - hi
+            } else {
+                0.0
+            };
+            f += 0.5 * BOUND_PENALTY * excess * excess;
+            if let Some(g) = g.as_deref_mut() {
+                g[p] += BOUND_PENALTY * excess;
             }
         }
-        Some((f, g))
+        f
     }
 }
 
@@ -347,8 +373,10 @@ fn bfgs(obj: &Objective, theta0: Vec<f64>, max_iter: usize) -> Option<(Vec<f64>,
         let mut accepted = None;
         for _ in 0..30 {
             let trial: Vec<f64> = x.iter().zip(&dir).map(|(a, b)| a + t * b).collect();
-            if let Some((ft, gt)) = obj.eval(&trial)
-                && ft <= f + 1e-4 * t * slope
+            if obj
+                .value(&trial)
+                .is_some_and(|ft| ft <= f + 1e-4 * t * slope)
+                && let Some((ft, gt)) = obj.eval(&trial)
             {
                 accepted = Some((trial, ft, gt));
                 break;
@@ -359,7 +387,9 @@ fn bfgs(obj: &Objective, theta0: Vec<f64>, max_iter: usize) -> Option<(Vec<f64>,
         let s: Vec<f64> = xn.iter().zip(&x).map(|(a, b)| a - b).collect();
         let yv: Vec<f64> = gn.iter().zip(&g).map(|(a, b)| a - b).collect();
         let sy: f64 = s.iter().zip(&yv).map(|(a, b)| a * b).sum();
-        let done = (f - fn_).abs() < 1e-9 * (1.0 + f.abs());
+        // A change of 1e-6 relative in the objective (≈ 1e-4 nats at a few hundred runs)
+        // moves no prediction that matters.
+        let done = (f - fn_).abs() < 1e-6 * (1.0 + f.abs());
         x = xn;
         f = fn_;
         g = gn;
@@ -377,7 +407,7 @@ fn bfgs(obj: &Objective, theta0: Vec<f64>, max_iter: usize) -> Option<(Vec<f64>,
                 }
             }
         }
-        if done || g.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < 1e-6 {
+        if done || g.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < 1e-5 {
             break;
         }
     }
@@ -418,17 +448,23 @@ impl Gp {
             d,
             noise_prior,
         };
+        // A warm start (the previous round's optimum, which a few more runs move little)
+        // is refined alone; a cold fit tries the default start and `restarts` random ones.
         let mut starts = Vec::new();
         if let Some(w) = options.warm.as_ref().filter(|w| w.log_length.len() == d) {
             starts.push(w.to_vec());
         }
+        let cold = starts.is_empty();
         let default_noise = noise_prior.map_or((0.01_f64).ln(), |(mu, _)| mu);
         let mut v = vec![(0.3_f64).ln(); d];
         v.push(0.0);
         v.push(default_noise.clamp(LOG_SN2_BOUNDS.0, LOG_SN2_BOUNDS.1));
-        starts.push(v);
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(options.seed);
-        for _ in 0..options.restarts {
+        let restarts = if cold { options.restarts } else { 0 };
+        if cold {
+            starts.push(v);
+        }
+        for _ in 0..restarts {
             let mut v: Vec<f64> = (0..d)
                 .map(|_| rng.random_range((0.05_f64).ln()..(2.0_f64).ln()))
                 .collect();
@@ -571,8 +607,17 @@ impl Gp {
     }
 
     /// Posterior of f at every point of `points` (unit cube): one blocked triangular
-    /// solve L V = K* over [`PREDICT_BLOCK`] candidates at a time.
+    /// solve L V = K* over [`PREDICT_BLOCK`] candidates at a time, the blocks in parallel
+    /// (each block's arithmetic is the same on any thread count).
     pub fn predict(&self, points: &[Vec<f64>]) -> Vec<Posterior> {
+        use rayon::prelude::*;
+        points
+            .par_chunks(PREDICT_BLOCK)
+            .flat_map_iter(|block| self.predict_block(block))
+            .collect()
+    }
+
+    fn predict_block(&self, block: &[Vec<f64>]) -> Vec<Posterior> {
         let (n, d) = (self.n, self.d);
         let inv_l2: Vec<f64> = self
             .hyper
@@ -581,52 +626,61 @@ impl Gp {
             .map(|l| (-2.0 * l).exp())
             .collect();
         let sf2 = self.hyper.log_signal_var.exp();
-        let mut out = Vec::with_capacity(points.len());
-        let mut v = vec![0.0; n * PREDICT_BLOCK];
-        for block in points.chunks(PREDICT_BLOCK) {
-            let b = block.len();
-            for i in 0..n {
-                let xi = &self.x[i * d..(i + 1) * d];
-                for (j, p) in block.iter().enumerate() {
-                    let r2: f64 = (0..d).map(|k| (xi[k] - p[k]).powi(2) * inv_l2[k]).sum();
-                    v[i * b + j] = sf2 * matern52(r2.sqrt());
-                }
-            }
-            let mut mean = vec![0.0; b];
-            for i in 0..n {
-                let a = self.alpha[i];
-                for (m, k) in mean.iter_mut().zip(&v[i * b..(i + 1) * b]) {
-                    *m += a * k;
-                }
-            }
-            // Forward substitution on b right-hand sides at once: row i of V.
-            for i in 0..n {
-                let (done, rest) = v.split_at_mut(i * b);
-                let row = &mut rest[..b];
-                for k in 0..i {
-                    let lik = self.chol[i * n + k];
-                    let src = &done[k * b..(k + 1) * b];
-                    for (r, s) in row.iter_mut().zip(src) {
-                        *r -= lik * s;
-                    }
-                }
-                let inv = 1.0 / self.chol[i * n + i];
-                row.iter_mut().for_each(|r| *r *= inv);
-            }
-            let mut var = vec![sf2; b];
-            for i in 0..n {
-                for (s, r) in var.iter_mut().zip(&v[i * b..(i + 1) * b]) {
-                    *s -= r * r;
-                }
-            }
-            for j in 0..b {
-                out.push(Posterior {
-                    mean: self.y_mean + self.y_sd * mean[j],
-                    sd: self.y_sd * var[j].max(0.0).sqrt(),
-                });
+        let b = block.len();
+        let mut v = vec![0.0; n * b];
+        for i in 0..n {
+            let xi = &self.x[i * d..(i + 1) * d];
+            for (j, p) in block.iter().enumerate() {
+                let r2: f64 = (0..d).map(|k| (xi[k] - p[k]).powi(2) * inv_l2[k]).sum();
+                v[i * b + j] = sf2 * matern52(r2.sqrt());
             }
         }
-        out
+        let mut mean = vec![0.0; b];
+        for i in 0..n {
+            let a = self.alpha[i];
+            for (m, k) in mean.iter_mut().zip(&v[i * b..(i + 1) * b]) {
+                *m += a * k;
+            }
+        }
+        // Forward substitution on b right-hand sides at once: row i of V.
+        for i in 0..n {
+            let (done, rest) = v.split_at_mut(i * b);
+            let row = &mut rest[..b];
+            let li = &self.chol[i * n..i * n + i];
+            // Four earlier rows at a time: one pass over `row` per four (memory-bound).
+            let mut k = 0;
+            while k + 4 <= i {
+                let (l0, l1, l2, l3) = (li[k], li[k + 1], li[k + 2], li[k + 3]);
+                let s0 = &done[k * b..(k + 1) * b];
+                let s1 = &done[(k + 1) * b..(k + 2) * b];
+                let s2 = &done[(k + 2) * b..(k + 3) * b];
+                let s3 = &done[(k + 3) * b..(k + 4) * b];
+                for j in 0..b {
+                    row[j] -= (l0 * s0[j] + l1 * s1[j]) + (l2 * s2[j] + l3 * s3[j]);
+                }
+                k += 4;
+            }
+            for (kk, &l) in li.iter().enumerate().skip(k) {
+                let src = &done[kk * b..(kk + 1) * b];
+                for (r, s) in row.iter_mut().zip(src) {
+                    *r -= l * s;
+                }
+            }
+            let inv = 1.0 / self.chol[i * n + i];
+            row.iter_mut().for_each(|r| *r *= inv);
+        }
+        let mut var = vec![sf2; b];
+        for i in 0..n {
+            for (s, r) in var.iter_mut().zip(&v[i * b..(i + 1) * b]) {
+                *s -= r * r;
+            }
+        }
+        (0..b)
+            .map(|j| Posterior {
+                mean: self.y_mean + self.y_sd * mean[j],
+                sd: self.y_sd * var[j].max(0.0).sqrt(),
+            })
+            .collect()
     }
 }
 
