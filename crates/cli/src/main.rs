@@ -12,6 +12,7 @@ mod analyze;
 mod bench;
 mod error;
 mod explore;
+mod explore_report;
 mod predict;
 mod report;
 mod simulate;

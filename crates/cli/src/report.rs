@@ -17,7 +17,7 @@ use crate::error::bad_input;
 const DEFAULT_RADIUS_M: f64 = 0.5e-3;
 
 #[derive(clap::Args, Debug)]
-#[command(group(clap::ArgGroup::new("input").required(true).args(["results", "run", "dump"])))]
+#[command(group(clap::ArgGroup::new("input").required(true).multiple(true).args(["results", "run", "dump", "explore", "curve"])))]
 pub struct Args {
     /// Folder of a study (holds results.json from `granclust study`): tables, parity plots,
     /// ROC curves, confusion tables and phase maps.
@@ -66,6 +66,14 @@ pub struct Args {
     /// Bead radius (m) when the dump has no radius column. Default: 0.0005.
     #[arg(long, value_name = "M", default_value_t = DEFAULT_RADIUS_M)]
     radius: f64,
+    /// An explore folder (`granclust explore --dir`): the explored state map with its
+    /// boundary, its uncertain band and the runs by round (θ = --phase-pi when θ is searched).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["results", "run", "dump"])]
+    explore: Option<PathBuf>,
+    /// A learning curve (`granclust explore --oracle … --out FILE`): accuracy against runs for
+    /// adaptive, random and sub-grid sampling. Repeat for several (e.g. one per criterion).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["results", "run", "dump"])]
+    curve: Vec<PathBuf>,
     /// Output folder: index.html, index.md and figures/.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -179,7 +187,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         )));
     }
     let command = std::env::args().collect::<Vec<_>>().join(" ");
-    if let Some(dir) = &args.results {
+    if args.explore.is_some() || !args.curve.is_empty() {
+        let input = crate::explore_report::input(
+            args.explore.as_deref(),
+            &args.curve,
+            args.phase_pi,
+            vec![command],
+        )?;
+        let (doc, files) = granclust_report::write_explore_report(input, &args.out)
+            .map_err(classify)
+            .context("granclust report --explore/--curve")?;
+        println!(
+            "wrote {} and {} ({} figures)",
+            files.html.display(),
+            files.markdown.display(),
+            doc.figures().count()
+        );
+    } else if let Some(dir) = &args.results {
         report_study(
             dir,
             args.dataset.clone(),

@@ -199,6 +199,20 @@ fn check_points_are_predicted_before_they_run_and_compared_after() {
     let plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
     assert_eq!(plan["points"].as_array().unwrap().len(), 7);
+    // The report draws the map with its runs and check points.
+    let report = tmp.path().join("report");
+    let out = granclust()
+        .args(["report", "--explore"])
+        .arg(&dir)
+        .arg("--out")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(report.join("figures/explore-map.png").is_file());
+    let md = std::fs::read_to_string(report.join("index.md")).unwrap();
+    assert!(md.contains("7 finished runs in 2 rounds"), "{md}");
+    assert!(md.contains("Check points: 3 of 3 run"), "{md}");
 }
 
 #[test]
@@ -237,6 +251,18 @@ fn the_oracle_prints_a_learning_curve_beside_random_and_sub_grid_sampling() {
         }
     }
     assert_eq!(v["points"], 693);
+    let curve = tempfile::tempdir().unwrap();
+    let json = curve.path().join("ks.json");
+    std::fs::write(&json, &out.stdout).unwrap();
+    let out = granclust()
+        .args(["report", "--curve"])
+        .arg(&json)
+        .arg("--out")
+        .arg(curve.path().join("report"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(curve.path().join("report/figures/learning-curve.svg").is_file());
     let bad = granclust()
         .args(["explore", "--oracle", shipped, "--batch", "0"])
         .output()

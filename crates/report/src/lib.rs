@@ -12,6 +12,7 @@ mod colour_bar;
 mod confusion;
 mod document;
 mod error;
+mod explore_report;
 mod figure;
 mod font;
 mod frame_report;
@@ -33,6 +34,10 @@ pub use colour::{DivergingMap, series_colour, viridis};
 pub use confusion::{ConfusionData, ConfusionTable};
 pub use document::{Document, DocumentFiles, FigureEntry, Section, Table, base64};
 pub use error::ReportError;
+pub use explore_report::{
+    CurveSeries, ExploreMap, ExplorePanel, ExploreReportInput, LearningCurve, MapCheck, MapRun,
+    write_explore_report,
+};
 pub use figure::{DrawResult, Figure, FigureFiles, save_figure, write_atomic};
 pub use font::{FONT_FAMILY, ensure_font};
 pub use frame_report::{FrameInput, PistonSource, piston_positions, write_frame_snapshot};

@@ -1,0 +1,359 @@
+//! The adapter of `granclust report --explore DIR --curve FILE`: the explore folder's final
+//! map on a grid of its free axes, its rounds and check points, and the learning curves,
+//! as the plain data of `granclust_report::ExploreReportInput`.
+
+use std::path::{Path, PathBuf};
+
+use granclust_dataset::explore::{self, Explore};
+use granclust_dataset::plan::Plan;
+use granclust_dataset::store;
+use granclust_explore::acquire::Criterion;
+use granclust_explore::oracle::Curve;
+use granclust_report::{
+    CurveSeries, ExploreMap, ExplorePanel, ExploreReportInput, LearningCurve, MapCheck, MapRun,
+    Table,
+};
+
+use crate::error::bad_input;
+use crate::sweep::sweep_error;
+
+/// Grid nodes of the map along each axis.
+const MAP_NODES: usize = 61;
+
+fn axis_label(name: &str) -> String {
+    match name {
+        "n_particles" => "number of beads N".into(),
+        "amplitude_mm" => "amplitude A (mm)".into(),
+        "phase_shift_pi" => "phase shift θ/π".into(),
+        other => other.into(),
+    }
+}
+
+fn criterion_title(c: Criterion) -> String {
+    match c {
+        Criterion::Ks => "KS criterion (cluster where δmin < 0)".into(),
+        Criterion::Caging => "caging criterion (cluster where φcaged > 0.05)".into(),
+    }
+}
+
+/// Builds the report's input from an explore folder and learning-curve files.
+pub fn input(
+    dir: Option<&Path>,
+    curves: &[PathBuf],
+    phase_pi: f64,
+    commands: Vec<String>,
+) -> anyhow::Result<ExploreReportInput> {
+    let mut input = ExploreReportInput {
+        commands,
+        ..ExploreReportInput::default()
+    };
+    if let Some(dir) = dir {
+        map_input(dir, phase_pi, &mut input)?;
+    }
+    if !curves.is_empty() {
+        curve_input(curves, &mut input)?;
+    }
+    Ok(input)
+}
+
+fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyhow::Result<()> {
+    let spec_path = dir.join(explore::SPEC_FILE);
+    if !spec_path.is_file() {
+        return Err(bad_input(format!(
+            "{}: no {} there; give a folder written by `granclust explore --spec … --dir DIR`",
+            dir.display(),
+            explore::SPEC_FILE
+        )));
+    }
+    let ex = Explore::from_file(&spec_path).map_err(sweep_error)?;
+    let free = ex.domain.free();
+    if free.len() < 2 {
+        return Err(bad_input(format!(
+            "{}: a map needs two searched axes; this exploration searches {}",
+            dir.display(),
+            free.len()
+        )));
+    }
+    let (kx, ky) = (free[0], free[1]);
+    let (surrogates, obs) = explore::final_surrogates(dir, &ex).map_err(sweep_error)?;
+    let axis = |k: usize| {
+        let a = &ex.domain.axes[k];
+        (0..MAP_NODES)
+            .map(|i| a.lo + (a.hi - a.lo) * i as f64 / (MAP_NODES - 1) as f64)
+            .collect::<Vec<f64>>()
+    };
+    let (xs, ys) = (axis(kx), axis(ky));
+    let fixed = |k: usize| {
+        let a = &ex.domain.axes[k];
+        if a.is_free() {
+            phase_pi.clamp(a.lo, a.hi)
+        } else {
+            a.lo
+        }
+    };
+    let mut points = Vec::new();
+    for &y in &ys {
+        for &x in &xs {
+            let mut p: Vec<f64> = (0..3).map(fixed).collect();
+            p[kx] = x;
+            p[ky] = y;
+            points.push(p);
+        }
+    }
+    let preds = explore::predict_at(&ex, &surrogates, &points);
+    let panels = surrogates
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let grid = |f: &dyn Fn(&explore::Prediction) -> f64| {
+                (0..ys.len())
+                    .map(|iy| {
+                        (0..xs.len())
+                            .map(|ix| f(&preds[iy * xs.len() + ix][k]))
+                            .collect()
+                    })
+                    .collect()
+            };
+            ExplorePanel {
+                title: criterion_title(s.criterion),
+                mean: grid(&|p| p.mean),
+                p_wrong: grid(&|p| p.p_wrong),
+                threshold: s.criterion.threshold(),
+                cluster_above: s.criterion == Criterion::Caging,
+            }
+        })
+        .collect();
+    let rounds = explore::read_rounds(dir).map_err(sweep_error)?;
+    let plan = Plan::read(dir).map_err(sweep_error)?;
+    let round_of = |index: usize| {
+        rounds
+            .iter()
+            .find(|r| r.indices.contains(&index))
+            .map_or(0, |r| r.round)
+    };
+    let mut core_seconds = 0.0;
+    let mut map_runs = Vec::new();
+    for p in &plan.points {
+        if let Some(file) = store::read_point(dir, p).map_err(sweep_error)? {
+            core_seconds += file.record["wall_seconds"].as_f64().unwrap_or(0.0)
+                * file.record["threads"].as_f64().unwrap_or(1.0);
+            let v = [
+                p.config.n_particles as f64,
+                p.config.amplitude_mm,
+                p.config.phase_shift_pi,
+            ];
+            map_runs.push(MapRun {
+                at: (v[kx], v[ky]),
+                round: round_of(p.index),
+            });
+        }
+    }
+    let mut checks = Vec::new();
+    let mut check_rows = Vec::new();
+    if dir
+        .join(explore::CHECK_DIR)
+        .join(explore::CHECK_PREDICTIONS)
+        .is_file()
+    {
+        let (done, planned) = explore::check_result(dir).map_err(sweep_error)?;
+        for c in &done {
+            checks.push(MapCheck {
+                at: (c.point[kx], c.point[ky]),
+                agrees: c
+                    .criteria
+                    .iter()
+                    .map(|k| Some(k.predicted == k.simulated))
+                    .collect(),
+            });
+            let mut row = vec![
+                format!("{}", c.point[0]),
+                format!("{:.3}", c.point[1]),
+                format!("{}", c.point[2]),
+            ];
+            for k in &c.criteria {
+                row.push(format!(
+                    "{} / {} ({:.4} vs {:.4}, P(wrong) {:.3})",
+                    k.predicted, k.simulated, k.predicted_value, k.simulated_value, k.p_wrong
+                ));
+            }
+            check_rows.push(row);
+        }
+        let mut header: Vec<String> = ["N", "A (mm)", "θ/π"].map(String::from).to_vec();
+        header.extend(
+            ex.criteria
+                .iter()
+                .map(|c| format!("{}: map / simulated (values)", c.name())),
+        );
+        input.checks = Some(Table {
+            caption: format!(
+                "Check points: {} of {planned} run, drawn uniformly in the box after the exploration and never shown to it",
+                done.len()
+            ),
+            header,
+            rows: check_rows,
+            best: String::new(),
+        });
+    }
+    let mut round_rows = Vec::new();
+    for r in &rounds {
+        let mut row = vec![
+            r.round.to_string(),
+            r.indices.len().to_string(),
+            r.runs_before.to_string(),
+            r.proposal
+                .as_ref()
+                .map_or("—".into(), |p| format!("{:.4}", p.uncertain_share)),
+        ];
+        row.push(r.proposal.as_ref().map_or("—".into(), |p| {
+            p.fits
+                .iter()
+                .map(|f| {
+                    format!(
+                        "{}: ℓ = [{}], σn = {:.4}",
+                        f.criterion.name(),
+                        f.length_scales
+                            .iter()
+                            .map(|l| format!("{l:.3}"))
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                        f.noise_sd
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        }));
+        row.push(r.stopped.clone().unwrap_or_default());
+        round_rows.push(row);
+    }
+    input.rounds = Some(Table {
+        caption: "Rounds: runs proposed, runs finished before, the share of the box uncertain before the round, the fit it came from (length-scales in axis units)".into(),
+        header: ["round", "runs", "runs before", "uncertain share", "fit", "stopped"]
+            .map(String::from)
+            .to_vec(),
+        rows: round_rows,
+        best: String::new(),
+    });
+    let fixed_note = (0..3)
+        .filter(|k| !free.contains(k) || (*k != kx && *k != ky))
+        .map(|k| format!("{} = {}", ex.domain.axes[k].name, fixed(k)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    input.map_notes = vec![format!(
+        "Exploration {:?} ({}): {} finished runs in {} rounds, {:.0} core-seconds of simulation ({:.1} core-minutes); \
+         the map is the last fit's GP conditioned on every run, at {fixed_note}; frequency {} Hz, gravity {:?} m/s².",
+        ex.spec.name,
+        dir.display(),
+        obs.len(),
+        rounds.iter().filter(|r| !r.indices.is_empty()).count(),
+        core_seconds,
+        core_seconds / 60.0,
+        ex.spec.physics.frequency_hz,
+        ex.spec.physics.gravity
+    )];
+    input.map = Some(ExploreMap {
+        title: format!(
+            "explored map · {} · {} runs · {fixed_note}",
+            ex.spec.name,
+            obs.len()
+        ),
+        x_label: axis_label(&ex.domain.axes[kx].name),
+        y_label: axis_label(&ex.domain.axes[ky].name),
+        xs,
+        ys,
+        panels,
+        runs: map_runs,
+        checks,
+        uncertain_p: ex.spec.explore.uncertain_p,
+    });
+    Ok(())
+}
+
+fn curve_input(paths: &[PathBuf], input: &mut ExploreReportInput) -> anyhow::Result<()> {
+    let mut panels = Vec::new();
+    let mut rows = Vec::new();
+    let mut notes = Vec::new();
+    for path in paths {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| bad_input(format!("cannot read curve {}: {e}", path.display())))?;
+        let curve: Curve = serde_json::from_str(&text).map_err(|e| {
+            bad_input(format!(
+                "{}: not a learning curve ({e}); write one with `granclust explore --oracle … --out FILE`",
+                path.display()
+            ))
+        })?;
+        let value: serde_json::Value = serde_json::from_str(&text)?;
+        notes.push(format!(
+            "{}: oracle {}, {} points, round 0 = {} runs then {} per round, {} seeds, wall time {:.1} s.",
+            path.display(),
+            value["oracle"].as_str().unwrap_or("?"),
+            curve.points,
+            curve.initial,
+            curve.batch,
+            curve.seeds.len(),
+            value["wall_seconds"].as_f64().unwrap_or(f64::NAN)
+        ));
+        for c in &curve.criteria {
+            let n = c.name();
+            let series = |name: &str,
+                          pick: &dyn Fn(
+                &granclust_explore::oracle::CurveRow,
+            ) -> (f64, f64, f64)| CurveSeries {
+                name: name.into(),
+                points: curve.rows.iter().map(pick).collect(),
+            };
+            panels.push((
+                format!(
+                    "{} · {}",
+                    criterion_title(*c),
+                    if curve.criteria.len() == 1 {
+                        "mapped alone"
+                    } else {
+                        "both criteria mapped from shared runs"
+                    }
+                ),
+                vec![
+                    series("adaptive (straddle)", &|r| {
+                        (r.runs as f64, r.explore[n].mean, r.explore[n].sd)
+                    }),
+                    series("random", &|r| {
+                        (r.runs as f64, r.random[n].mean, r.random[n].sd)
+                    }),
+                    series("regular sub-grid", &|r| {
+                        (r.subgrid_runs as f64, r.subgrid[n].mean, 0.0)
+                    }),
+                ],
+            ));
+            for r in &curve.rows {
+                rows.push(vec![
+                    n.to_string(),
+                    curve.criteria.len().to_string(),
+                    r.runs.to_string(),
+                    format!("{:.4} ± {:.4}", r.explore[n].mean, r.explore[n].sd),
+                    format!("{:.4} ± {:.4}", r.random[n].mean, r.random[n].sd),
+                    format!("{:.4} ({} runs)", r.subgrid[n].mean, r.subgrid_runs),
+                ]);
+            }
+        }
+    }
+    input.curve = Some(LearningCurve {
+        title: "accuracy of the predicted state on the oracle points not yet run (mean ± SD over the seeds)".into(),
+        panels,
+    });
+    input.curve_table = Some(Table {
+        caption: "Learning curves".into(),
+        header: [
+            "criterion",
+            "criteria explored",
+            "runs",
+            "adaptive",
+            "random",
+            "sub-grid",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows,
+        best: String::new(),
+    });
+    input.curve_notes = notes;
+    Ok(())
+}
