@@ -116,6 +116,7 @@ impl Args {
             caging_every: self.caging_every,
             gravity: [0.0; 3],
             max_overlap_fraction: self.max_overlap,
+            ..RunConfig::default()
         }
     }
 }

@@ -208,7 +208,11 @@ fn check_points_are_predicted_before_they_run_and_compared_after() {
         .arg(&report)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(report.join("figures/explore-map.png").is_file());
     let md = std::fs::read_to_string(report.join("index.md")).unwrap();
     assert!(md.contains("7 finished runs in 2 rounds"), "{md}");
@@ -261,8 +265,17 @@ fn the_oracle_prints_a_learning_curve_beside_random_and_sub_grid_sampling() {
         .arg(curve.path().join("report"))
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(curve.path().join("report/figures/learning-curve.svg").is_file());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        curve
+            .path()
+            .join("report/figures/learning-curve.svg")
+            .is_file()
+    );
     let bad = granclust()
         .args(["explore", "--oracle", shipped, "--batch", "0"])
         .output()

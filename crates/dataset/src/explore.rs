@@ -410,6 +410,8 @@ impl Explore {
             caging_every: s.protocol.caging_every,
             gravity: s.physics.gravity,
             max_overlap_fraction: s.physics.max_overlap_fraction,
+            material: s.physics.material.clone(),
+            cell: s.physics.cell.clone(),
         }
     }
 

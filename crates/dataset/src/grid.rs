@@ -46,6 +46,8 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use granclust_dem::config::{Cell, Material};
+
 use crate::record::{DEFAULT_SEED, RunConfig};
 
 /// Bead diameter d (m). SPEC §1.
@@ -243,6 +245,24 @@ pub struct Physics {
     /// a physical 1.4 m/s head-on impact.
     #[serde(default = "default_max_overlap")]
     pub max_overlap_fraction: f64,
+    /// Bead and wall material, SI units, e.g. `material = { diameter = 0.002, density =
+    /// 2500, restitution = 0.9 }` (the keys of `granclust_dem::config::Material`: diameter,
+    /// density, youngs_modulus, shear_modulus, poisson_ratio, restitution, friction).
+    /// Default: SPEC §1 (1 mm bronze, Y = 5 MPa, G = 1 MPa, ν = 0.3, e = 0.85, μ = 0.4).
+    #[serde(default)]
+    pub material: Material,
+    /// The cell at rest (m), e.g. `cell = { lx = 0.06 }` (keys lx, ly, lz). Default: SPEC §1's
+    /// 0.040 × 0.030 × 0.030.
+    #[serde(default)]
+    pub cell: Cell,
+}
+
+impl Physics {
+    /// Whether the material and the cell are SPEC §1's (the grid's own N and A checks assume
+    /// them; otherwise the engine's checks decide).
+    pub fn is_reference_cell(&self) -> bool {
+        self.material == Material::default() && self.cell == Cell::default()
+    }
 }
 
 fn default_max_overlap() -> f64 {
@@ -259,6 +279,8 @@ impl Default for Physics {
             frequency_hz: default_frequency(),
             gravity: [0.0; 3],
             max_overlap_fraction: default_max_overlap(),
+            material: Material::default(),
+            cell: Cell::default(),
         }
     }
 }
@@ -414,6 +436,8 @@ impl Grid {
                     caging_every: spec.protocol.caging_every,
                     gravity: spec.physics.gravity,
                     max_overlap_fraction: spec.physics.max_overlap_fraction,
+                    material: spec.physics.material.clone(),
+                    cell: spec.physics.cell.clone(),
                 },
             }
         };
@@ -468,6 +492,21 @@ impl Grid {
                         }
                     }
                 }
+            }
+        }
+        // Another material or cell: the engine's own checks (material ranges, insertion
+        // fill, piston swing against Lx, δt) on every grid point, errors keyed by section.
+        if !spec.physics.is_reference_cell() {
+            for p in points.iter().filter(|p| p.replica == 0) {
+                crate::run::sim_config(&p.config, 1)
+                    .validate()
+                    .map_err(|e| {
+                        invalid(format!(
+                            "physics (at N = {}, A = {} mm, θ/π = {}): {e}; the keys are \
+                             physics.material.* and physics.cell.* (SI units)",
+                            p.config.n_particles, p.config.amplitude_mm, p.config.phase_shift_pi
+                        ))
+                    })?;
             }
         }
         Ok(Self {
@@ -607,8 +646,9 @@ fn validate_values(
     phase_shift_pi: &[f64],
     spec: &GridSpec,
 ) -> Result<(), String> {
+    let reference = spec.physics.is_reference_cell();
     let max_n = (MAX_FILL_FRACTION / fill_fraction(1)).floor() as usize;
-    if let Some(&n) = n_particles.iter().find(|&&n| n > max_n) {
+    if let Some(&n) = n_particles.iter().find(|&&n| reference && n > max_n) {
         return Err(format!(
             "axes.n_particles: N = {n} beads (fill fraction {:.1} %) cannot be inserted in the \
              40×30×30 mm cell; the limit is N ≤ {max_n} (Φ ≤ {:.0} %)",
@@ -617,7 +657,10 @@ fn validate_values(
         ));
     }
     let max_a_mm = 0.5 * (CELL_LX_M - BEAD_DIAMETER_M) * 1e3;
-    if let Some(a) = amplitude_mm.iter().find(|&&a| !(a > 0.0 && a < max_a_mm)) {
+    if let Some(a) = amplitude_mm
+        .iter()
+        .find(|&&a| !(a > 0.0 && (!reference || a < max_a_mm)))
+    {
         return Err(format!(
             "axes.amplitude_mm: A = {a} mm; allowed 0 < A < {max_a_mm} mm (the pistons must \
              stay more than one bead diameter apart)"
@@ -706,6 +749,42 @@ mod tests {
 
     fn parse(text: &str) -> Result<Grid, GridError> {
         Grid::from_toml(text, "test.toml")
+    }
+
+    #[test]
+    fn physics_material_and_cell_reach_every_run_and_default_ones_stay_out_of_the_json() {
+        let g = parse(SMALL).unwrap();
+        let json = serde_json::to_value(&g.points[0].config).unwrap();
+        assert!(json.get("material").is_none() && json.get("cell").is_none(), "{json}");
+        let text = format!(
+            "{SMALL}\n[physics]\nfrequency_hz = 30.0\ncell = {{ lx = 0.05 }}\n\
+             [physics.material]\ndiameter = 0.002\nrestitution = 0.9\nfriction = 0.2\n"
+        );
+        let g = parse(&text).unwrap();
+        for p in &g.points {
+            assert_eq!(p.config.material.diameter, 0.002);
+            assert_eq!(p.config.material.restitution, 0.9);
+            assert_eq!(p.config.material.friction, 0.2);
+            assert_eq!(p.config.material.density, Material::default().density);
+            assert_eq!(p.config.cell.lx, 0.05);
+            assert_eq!(p.config.frequency_hz, 30.0);
+            let sim = crate::run::sim_config(&p.config, 1);
+            assert_eq!(sim.material, p.config.material);
+            assert_eq!(sim.cell, p.config.cell);
+        }
+        let json = serde_json::to_value(&g.points[0].config).unwrap();
+        assert_eq!(json["material"]["diameter"], 0.002);
+    }
+
+    #[test]
+    fn a_material_out_of_range_is_refused_naming_the_key_and_the_fix() {
+        let text = format!("{SMALL}\n[physics.material]\npoisson_ratio = 0.7\n");
+        let err = parse(&text).unwrap_err().to_string();
+        assert!(err.contains("material.poisson_ratio") && err.contains("[0, 0.5)"), "{err}");
+        assert!(err.contains("use e.g. 0.3"), "{err}");
+        let text = format!("{SMALL}\n[physics.material]\nyoung = 5e6\n");
+        let err = parse(&text).unwrap_err().to_string();
+        assert!(err.contains("unknown field `young`"), "{err}");
     }
 
     #[test]

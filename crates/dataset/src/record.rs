@@ -1,6 +1,7 @@
 //! One run's configuration and its full record: what `simulate --out` writes
 //! and what a sweep stores per point (one JSON file per finished point).
 
+use granclust_dem::config::{Cell, Material};
 use serde::{Deserialize, Serialize};
 
 /// Everything that defines one run. Units are in the field names
@@ -43,6 +44,24 @@ pub struct RunConfig {
     /// 1.4 m/s (bead–bead), which dilute gases at large A can reach physically.
     #[serde(default = "default_max_overlap_fraction")]
     pub max_overlap_fraction: f64,
+    /// Bead and wall material: d (m), density (kg/m³), Young's and shear moduli (Pa), Poisson
+    /// ratio, restitution, friction. Default: SPEC §1 (1 mm bronze beads, Y = 5 MPa, …).
+    /// Left out of the JSON when it is the default, so that the records and plans of
+    /// earlier versions read and compare unchanged; present, it tells datasets apart.
+    #[serde(default, skip_serializing_if = "is_default_material")]
+    pub material: Material,
+    /// The cell at rest, Lx × Ly × Lz (m). Default: SPEC §1's 40 × 30 × 30 mm (left out of
+    /// the JSON when it is the default, as `material`).
+    #[serde(default, skip_serializing_if = "is_default_cell")]
+    pub cell: Cell,
+}
+
+fn is_default_material(m: &Material) -> bool {
+    *m == Material::default()
+}
+
+fn is_default_cell(c: &Cell) -> bool {
+    *c == Cell::default()
 }
 
 fn default_max_overlap_fraction() -> f64 {
@@ -67,6 +86,8 @@ impl Default for RunConfig {
             caging_every: 10,
             gravity: [0.0; 3],
             max_overlap_fraction: default_max_overlap_fraction(),
+            material: Material::default(),
+            cell: Cell::default(),
         }
     }
 }

@@ -91,6 +91,8 @@ pub fn sim_config(cfg: &RunConfig, threads: usize) -> SimConfig {
     sim.threads = threads;
     sim.gravity = cfg.gravity;
     sim.max_overlap_fraction = cfg.max_overlap_fraction;
+    sim.material = cfg.material.clone();
+    sim.cell = cfg.cell.clone();
     sim
 }
 
