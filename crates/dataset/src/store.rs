@@ -441,7 +441,7 @@ pub enum PointState {
     /// In progress (live lock).
     Running(LockInfo),
     /// Last attempt failed.
-    Failed(PointFailure),
+    Failed(Box<PointFailure>),
     /// Not run yet; `interrupted` when a stale lock shows a killed attempt.
     Missing { interrupted: bool },
     /// The point file is corrupt or does not match the plan.
@@ -507,7 +507,7 @@ pub fn point_state(dir: &Path, p: &GridPoint) -> Result<PointState, SweepError> 
                 unix_time: 0,
                 config: p.config.clone(),
             });
-        return Ok(PointState::Failed(failure));
+        return Ok(PointState::Failed(Box::new(failure)));
     }
     Ok(PointState::Missing {
         interrupted: matches!(lock, LockState::Stale(_)),
