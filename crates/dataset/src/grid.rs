@@ -755,7 +755,10 @@ mod tests {
     fn physics_material_and_cell_reach_every_run_and_default_ones_stay_out_of_the_json() {
         let g = parse(SMALL).unwrap();
         let json = serde_json::to_value(&g.points[0].config).unwrap();
-        assert!(json.get("material").is_none() && json.get("cell").is_none(), "{json}");
+        assert!(
+            json.get("material").is_none() && json.get("cell").is_none(),
+            "{json}"
+        );
         let text = format!(
             "{SMALL}\n[physics]\nfrequency_hz = 30.0\ncell = {{ lx = 0.05 }}\n\
              [physics.material]\ndiameter = 0.002\nrestitution = 0.9\nfriction = 0.2\n"
@@ -780,7 +783,10 @@ mod tests {
     fn a_material_out_of_range_is_refused_naming_the_key_and_the_fix() {
         let text = format!("{SMALL}\n[physics.material]\npoisson_ratio = 0.7\n");
         let err = parse(&text).unwrap_err().to_string();
-        assert!(err.contains("material.poisson_ratio") && err.contains("[0, 0.5)"), "{err}");
+        assert!(
+            err.contains("material.poisson_ratio") && err.contains("[0, 0.5)"),
+            "{err}"
+        );
         assert!(err.contains("use e.g. 0.3"), "{err}");
         let text = format!("{SMALL}\n[physics.material]\nyoung = 5e6\n");
         let err = parse(&text).unwrap_err().to_string();

@@ -159,11 +159,6 @@ pub fn run(
     runner: &Runner,
     on_event: &(dyn Fn(PointEvent) + Sync),
 ) -> Result<RunSummary, SweepError> {
-    if options.jobs == 0 {
-        return Err(SweepError::BadOption(
-            "--jobs 0: give at least 1 point at a time".into(),
-        ));
-    }
     let plan = Plan::read(dir)?;
     let (todo, selected) = pending(dir, &plan, selection)?;
     run_list(dir, &plan, todo, selected, options, runner, on_event)
@@ -178,11 +173,6 @@ pub fn run_indices(
     runner: &Runner,
     on_event: &(dyn Fn(PointEvent) + Sync),
 ) -> Result<RunSummary, SweepError> {
-    if options.jobs == 0 {
-        return Err(SweepError::BadOption(
-            "--jobs 0: give at least 1 point at a time".into(),
-        ));
-    }
     let plan = Plan::read(dir)?;
     let mut todo = Vec::new();
     for &i in indices {
@@ -208,6 +198,11 @@ fn run_list(
     runner: &Runner,
     on_event: &(dyn Fn(PointEvent) + Sync),
 ) -> Result<RunSummary, SweepError> {
+    if options.jobs == 0 {
+        return Err(SweepError::BadOption(
+            "--jobs 0: give at least 1 point at a time".into(),
+        ));
+    }
     let summary = Mutex::new(RunSummary {
         selected,
         already_done: selected - todo.len(),

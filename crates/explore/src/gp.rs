@@ -62,6 +62,21 @@ pub struct Hyper {
 }
 
 impl Hyper {
+    /// The kernel k(a, b) in standardised units (σf² at a = b).
+    fn kernel(&self) -> impl Fn(&[f64], &[f64]) -> f64 + '_ {
+        let inv_l2: Vec<f64> = self.log_length.iter().map(|l| (-2.0 * l).exp()).collect();
+        let sf2 = self.log_signal_var.exp();
+        move |a: &[f64], b: &[f64]| {
+            let r2: f64 = a
+                .iter()
+                .zip(b)
+                .zip(&inv_l2)
+                .map(|((x, y), w)| (x - y) * (x - y) * w)
+                .sum();
+            sf2 * matern52(r2.sqrt())
+        }
+    }
+
     fn to_vec(&self) -> Vec<f64> {
         let mut v = self.log_length.clone();
         v.push(self.log_signal_var);
@@ -508,20 +523,18 @@ impl Gp {
         let n = y.len();
         let ys: Vec<f64> = y.iter().map(|v| (v - y_mean) / y_sd).collect();
         let (xf, d) = flatten(x);
-        let inv_l2: Vec<f64> = hyper.log_length.iter().map(|l| (-2.0 * l).exp()).collect();
-        let sf2 = hyper.log_signal_var.exp();
         let sn2 = hyper.log_noise_var.exp();
         let mut l = vec![0.0; n * n];
-        for i in 0..n {
-            for j in 0..=i {
-                let r2: f64 = (0..d)
-                    .map(|k| (xf[i * d + k] - xf[j * d + k]).powi(2) * inv_l2[k])
-                    .sum();
-                let v = sf2 * matern52(r2.sqrt());
-                l[i * n + j] = v;
-                l[j * n + i] = v;
+        {
+            let k = hyper.kernel();
+            for i in 0..n {
+                for j in 0..=i {
+                    let v = k(&xf[i * d..(i + 1) * d], &xf[j * d..(j + 1) * d]);
+                    l[i * n + j] = v;
+                    l[j * n + i] = v;
+                }
+                l[i * n + i] += sn2 + JITTER;
             }
-            l[i * n + i] += sn2 + JITTER;
         }
         if !cholesky(&mut l, n) {
             return Err(GpError::NotPositiveDefinite);
@@ -562,13 +575,7 @@ impl Gp {
 
     /// Kernel correlation k(a, b) / σf² between two unit-cube points.
     pub fn correlation(&self, a: &[f64], b: &[f64]) -> f64 {
-        let r2: f64 = a
-            .iter()
-            .zip(b)
-            .zip(&self.hyper.log_length)
-            .map(|((x, y), l)| (x - y).powi(2) * (-2.0 * l).exp())
-            .sum();
-        matern52(r2.sqrt())
+        self.hyper.kernel()(a, b) / self.signal_var()
     }
 
     /// Signal variance σf² (standardised units).
@@ -580,17 +587,7 @@ impl Gp {
     /// `k(x, p) − k*(x)ᵀ K⁻¹ k*(p)`.
     pub fn posterior_cov(&self, points: &[&[f64]], p: &[f64]) -> Vec<f64> {
         let (n, d) = (self.n, self.d);
-        let inv_l2: Vec<f64> = self
-            .hyper
-            .log_length
-            .iter()
-            .map(|l| (-2.0 * l).exp())
-            .collect();
-        let sf2 = self.signal_var();
-        let k = |a: &[f64], b: &[f64]| {
-            let r2: f64 = (0..d).map(|j| (a[j] - b[j]).powi(2) * inv_l2[j]).sum();
-            sf2 * matern52(r2.sqrt())
-        };
+        let k = self.hyper.kernel();
         let mut w: Vec<f64> = (0..n).map(|i| k(&self.x[i * d..(i + 1) * d], p)).collect();
         solve_lower(&self.chol, n, &mut w);
         solve_upper_t(&self.chol, n, &mut w);
@@ -619,20 +616,14 @@ impl Gp {
 
     fn predict_block(&self, block: &[Vec<f64>]) -> Vec<Posterior> {
         let (n, d) = (self.n, self.d);
-        let inv_l2: Vec<f64> = self
-            .hyper
-            .log_length
-            .iter()
-            .map(|l| (-2.0 * l).exp())
-            .collect();
-        let sf2 = self.hyper.log_signal_var.exp();
+        let k = self.hyper.kernel();
+        let sf2 = self.signal_var();
         let b = block.len();
         let mut v = vec![0.0; n * b];
         for i in 0..n {
             let xi = &self.x[i * d..(i + 1) * d];
             for (j, p) in block.iter().enumerate() {
-                let r2: f64 = (0..d).map(|k| (xi[k] - p[k]).powi(2) * inv_l2[k]).sum();
-                v[i * b + j] = sf2 * matern52(r2.sqrt());
+                v[i * b + j] = k(xi, p);
             }
         }
         let mut mean = vec![0.0; b];

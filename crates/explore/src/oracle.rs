@@ -325,20 +325,11 @@ pub fn explore_once(
     let sched = schedule(options.initial, options.batch, options.budget);
     for (round, &target) in sched.iter().enumerate() {
         if round > 0 {
-            let surrogates = fit_on(
-                oracle,
-                &unit,
-                &runs,
-                &options.criteria,
-                options.restarts,
-                splitmix64(seed ^ (round as u64) << 20),
-                &warm,
-                options.uncertainty,
-            )?;
-            let posts: Vec<_> = surrogates.iter().map(|s| s.predict(&unit)).collect();
+            // The last round's surrogates were fitted to every run so far.
+            let posts: Vec<_> = last.iter().map(|s: &Surrogate| s.predict(&unit)).collect();
             let available: Vec<bool> = run.iter().map(|r| !r).collect();
             let picks =
-                acquire::select_batch(&surrogates, &unit, &posts, &available, target - runs.len());
+                acquire::select_batch(&last, &unit, &posts, &available, target - runs.len());
             for p in picks {
                 run[p] = true;
                 runs.push(p);
@@ -350,7 +341,7 @@ pub fn explore_once(
             &runs,
             &options.criteria,
             options.restarts,
-            splitmix64(seed ^ (round as u64) << 20 ^ 1),
+            splitmix64(seed ^ (round as u64) << 20),
             &warm,
             options.uncertainty,
         )?;
