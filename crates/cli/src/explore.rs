@@ -11,14 +11,14 @@ use std::time::Instant;
 
 use anyhow::Context;
 use granclust_dataset::explore::{self, Explore, Next};
-use granclust_dataset::slurm::{self, SlurmOptions};
+use granclust_dataset::slurm;
 use granclust_dataset::store;
 use granclust_dataset::sweep::RunOptions;
 use granclust_explore::acquire::{Criterion, Uncertainty};
 use granclust_explore::oracle::{self, CurveOptions, Oracle};
 
 use crate::error::bad_input;
-use crate::sweep::{Points, absolute, run_with_progress, sweep_error};
+use crate::sweep::{Points, SlurmArgs, run_with_progress, sweep_error};
 
 #[derive(clap::Args, Debug)]
 #[command(group(clap::ArgGroup::new("mode").required(true).args(["spec", "oracle"])))]
@@ -49,18 +49,9 @@ pub struct Args {
     /// Print the sbatch job array of the current round instead of running it locally.
     #[arg(long, requires = "spec")]
     slurm: bool,
-    /// Slurm: partition.
-    #[arg(long, requires = "slurm")]
-    partition: Option<String>,
-    /// Slurm: wall-clock limit per task.
-    #[arg(long, default_value = slurm::DEFAULT_TIME)]
-    time: String,
-    /// Slurm: CPUs per task.
-    #[arg(long, default_value_t = slurm::DEFAULT_CPUS)]
-    cpus: u32,
-    /// Slurm: tasks at once.
-    #[arg(long, default_value_t = slurm::DEFAULT_MAX_PARALLEL)]
-    max_parallel: u32,
+    /// With --slurm: the job array's resources.
+    #[command(flatten)]
+    job: SlurmArgs,
     /// Retrospective mode: this dataset CSV answers every run (its points are the candidates).
     #[arg(long, value_name = "CSV", conflicts_with = "spec")]
     oracle: Option<PathBuf>,
@@ -247,27 +238,21 @@ fn slurm_round(
     args: &Args,
 ) -> anyhow::Result<ExitCode> {
     let binary = std::env::current_exe().context("locating the granclust binary")?;
-    let opts = SlurmOptions {
-        partition: args.partition.clone(),
-        time: args.time.clone(),
-        cpus: args.cpus,
-        max_parallel: args.max_parallel,
-        binary: absolute(&binary)?,
-        dir: absolute(dir)?,
-        job_name: format!(
-            "granclust-explore-{}",
-            explore
-                .spec
-                .name
-                .chars()
-                .map(|c| if c.is_ascii_alphanumeric() || c == '-' {
-                    c
-                } else {
-                    '_'
-                })
-                .collect::<String>()
-        ),
-    };
+    let name: String = explore
+        .spec
+        .name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let opts = args
+        .job
+        .options(&binary, dir, format!("granclust-explore-{name}"))?;
     let script = slurm::sbatch_script(&opts, indices).map_err(sweep_error)?;
     let log_dir = dir.join(slurm::SLURM_LOG_DIR);
     std::fs::create_dir_all(&log_dir)

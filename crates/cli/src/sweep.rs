@@ -30,6 +30,43 @@ pub struct Args {
     command: Command,
 }
 
+/// What an sbatch job array asks Slurm for (`sweep slurm`, `explore --slurm`).
+#[derive(clap::Args, Debug)]
+pub(crate) struct SlurmArgs {
+    /// Partition. Default: the cluster's default.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Wall-clock limit per task, [D-]HH:MM:SS.
+    #[arg(long, default_value = slurm::DEFAULT_TIME)]
+    pub time: String,
+    /// CPUs per task (the run's threads).
+    #[arg(long, default_value_t = slurm::DEFAULT_CPUS)]
+    pub cpus: u32,
+    /// Tasks running at once (the array's %M).
+    #[arg(long, default_value_t = slurm::DEFAULT_MAX_PARALLEL)]
+    pub max_parallel: u32,
+}
+
+impl SlurmArgs {
+    /// The script options for the tasks of `binary` on the folder `dir`.
+    pub(crate) fn options(
+        &self,
+        binary: &Path,
+        dir: &Path,
+        job_name: String,
+    ) -> anyhow::Result<SlurmOptions> {
+        Ok(SlurmOptions {
+            partition: self.partition.clone(),
+            time: self.time.clone(),
+            cpus: self.cpus,
+            max_parallel: self.max_parallel,
+            binary: absolute(binary)?,
+            dir: absolute(dir)?,
+            job_name,
+        })
+    }
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Write the plan of a grid (every point with its index, seed and config) into DIR.
@@ -95,18 +132,8 @@ enum Command {
         /// Sweep folder.
         #[arg(long)]
         dir: PathBuf,
-        /// Partition. Default: the cluster's default.
-        #[arg(long)]
-        partition: Option<String>,
-        /// Wall-clock limit per task, [D-]HH:MM:SS.
-        #[arg(long, default_value = slurm::DEFAULT_TIME)]
-        time: String,
-        /// CPUs per task (the run's threads).
-        #[arg(long, default_value_t = slurm::DEFAULT_CPUS)]
-        cpus: u32,
-        /// Tasks running at once (the array's %M).
-        #[arg(long, default_value_t = slurm::DEFAULT_MAX_PARALLEL)]
-        max_parallel: u32,
+        #[command(flatten)]
+        job: SlurmArgs,
         /// Submit only the points not done yet (default: every point).
         #[arg(long)]
         missing: bool,
@@ -152,10 +179,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         } => compare(&reference, &candidate),
         Command::Slurm {
             dir,
-            partition,
-            time,
-            cpus,
-            max_parallel,
+            job,
             missing,
             binary,
         } => {
@@ -163,16 +187,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 Some(b) => b,
                 None => std::env::current_exe().context("locating the granclust binary")?,
             };
-            let opts = SlurmOptions {
-                partition,
-                time,
-                cpus,
-                max_parallel,
-                binary: absolute(&binary)?,
-                dir: absolute(&dir)?,
-                job_name: String::new(),
-            };
-            slurm_script(opts, missing)
+            slurm_script(job.options(&binary, &dir, String::new())?, missing)
         }
     }
 }

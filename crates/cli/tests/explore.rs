@@ -220,6 +220,28 @@ fn check_points_are_predicted_before_they_run_and_compared_after() {
 }
 
 #[test]
+fn slurm_mode_writes_the_current_round_as_a_job_array() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("tiny.toml");
+    std::fs::write(&spec, TINY).unwrap();
+    let dir = tmp.path().join("d");
+    let out = crate::succeed(
+        granclust()
+            .args(["explore", "--spec"])
+            .arg(&spec)
+            .arg("--dir")
+            .arg(&dir)
+            .args(["--slurm", "--cpus", "2"]),
+    );
+    let script = String::from_utf8_lossy(&out.stdout);
+    assert!(script.contains("#SBATCH --array=0-3%"), "{script}");
+    assert!(script.contains("#SBATCH --cpus-per-task=2"), "{script}");
+    assert!(script.contains("sweep run --dir"), "{script}");
+    // Nothing ran: the round waits for the array.
+    assert!(!dir.join("points/00000.json").exists());
+}
+
+#[test]
 fn the_oracle_prints_a_learning_curve_beside_random_and_sub_grid_sampling() {
     let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/vipgran-693.csv");
     let out = granclust()
