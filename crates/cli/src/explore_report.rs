@@ -40,6 +40,7 @@ fn criterion_title(c: Criterion) -> String {
 pub fn input(
     dir: Option<&Path>,
     curves: &[PathBuf],
+    reference: Option<&Path>,
     phase_pi: f64,
     commands: Vec<String>,
 ) -> anyhow::Result<ExploreReportInput> {
@@ -49,6 +50,9 @@ pub fn input(
     };
     if let Some(dir) = dir {
         map_input(dir, phase_pi, &mut input)?;
+        if let Some(reference) = reference {
+            reference_input(dir, reference, &mut input)?;
+        }
     }
     if !curves.is_empty() {
         curve_input(curves, &mut input)?;
@@ -264,6 +268,101 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
         runs: map_runs,
         checks,
         uncertain_p: ex.spec.explore.uncertain_p,
+    });
+    Ok(())
+}
+
+/// The reference dataset's runs inside the explored box (its fixed axes within 1e-9),
+/// each set against the explored map's predicted state there.
+fn reference_input(
+    dir: &Path,
+    reference: &Path,
+    input: &mut ExploreReportInput,
+) -> anyhow::Result<()> {
+    let ex = Explore::from_file(&dir.join(explore::SPEC_FILE)).map_err(sweep_error)?;
+    let rows = granclust_dataset::protocol::read_dataset(reference).map_err(|e| {
+        bad_input(format!(
+            "{e}; give a CSV written by `granclust sweep collect`"
+        ))
+    })?;
+    let inside = |p: &[f64; 3]| {
+        ex.domain
+            .axes
+            .iter()
+            .zip(p)
+            .all(|(a, &v)| v >= a.lo - 1e-9 && v <= a.hi + 1e-9)
+    };
+    let pts: Vec<[f64; 3]> = rows
+        .iter()
+        .map(|r| [r.n_particles as f64, r.amplitude_mm, r.phase_shift_pi])
+        .filter(|p| inside(p))
+        .collect();
+    let kept: Vec<&granclust_dataset::collect::DatasetRow> = rows
+        .iter()
+        .filter(|r| inside(&[r.n_particles as f64, r.amplitude_mm, r.phase_shift_pi]))
+        .collect();
+    if kept.is_empty() {
+        return Err(bad_input(format!(
+            "{}: none of its runs lies in the explored box; give a dataset that overlaps it",
+            reference.display()
+        )));
+    }
+    let (surrogates, _) = explore::final_surrogates(dir, &ex).map_err(sweep_error)?;
+    let points: Vec<Vec<f64>> = pts.iter().map(|p| p.to_vec()).collect();
+    let preds = explore::predict_at(&ex, &surrogates, &points);
+    let mut same = vec![0usize; ex.criteria.len()];
+    let mut table_rows = Vec::new();
+    for (r, pred) in kept.iter().zip(&preds) {
+        let mut row = vec![
+            r.n_particles.to_string(),
+            format!("{}", r.amplitude_mm),
+            format!("{}", r.phase_shift_pi),
+        ];
+        for (k, p) in pred.iter().enumerate() {
+            let (value, state) = match p.criterion {
+                Criterion::Ks => (r.delta_min, &r.state_ks),
+                Criterion::Caging => (r.phi_caged, &r.state_caging),
+            };
+            if *state == p.state {
+                same[k] += 1;
+            }
+            row.push(format!(
+                "{} ({:.4}) / {} ({:.4}, P(wrong) {:.3})",
+                state,
+                value.unwrap_or(f64::NAN),
+                p.state,
+                p.mean,
+                p.p_wrong
+            ));
+        }
+        table_rows.push(row);
+    }
+    let mut header: Vec<String> = ["N", "A (mm)", "θ/π"].map(String::from).to_vec();
+    header.extend(
+        ex.criteria
+            .iter()
+            .map(|c| format!("{}: reference run / explored map", c.name())),
+    );
+    let summary = ex
+        .criteria
+        .iter()
+        .zip(&same)
+        .map(|(c, s)| format!("{}: {s} of {}", c.name(), kept.len()))
+        .collect::<Vec<_>>()
+        .join(", ");
+    input.map_notes.push(format!(
+        "Reference {}: {} of its runs lie in the explored box; the explored map gives their          state the same as the reference run at {summary}.",
+        reference.display(),
+        kept.len()
+    ));
+    input.reference = Some(Table {
+        caption: format!(
+            "The reference dataset's runs in the explored box ({}) against the explored map: {summary} agree",
+            reference.display()
+        ),
+        header,
+        rows: table_rows,
+        best: String::new(),
     });
     Ok(())
 }

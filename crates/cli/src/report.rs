@@ -23,8 +23,10 @@ pub struct Args {
     /// ROC curves, confusion tables and phase maps.
     #[arg(long, value_name = "DIR")]
     results: Option<PathBuf>,
-    /// The dataset CSV of the study (default: the path recorded in results.json).
-    #[arg(long, value_name = "FILE", requires = "results")]
+    /// The dataset CSV of the study (default: the path recorded in results.json); with
+    /// --explore, a reference dataset whose runs in the explored slice are set against the
+    /// explored map (e.g. the shipped 15 Hz dataset against a 30 Hz slice).
+    #[arg(long, value_name = "FILE")]
     dataset: Option<PathBuf>,
     /// Phase shift θ of the phase maps, in units of π (0 … 1). Default: 1 (θ = π).
     #[arg(long, value_name = "P", default_value_t = DEFAULT_PHASE_PI)]
@@ -191,6 +193,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let input = crate::explore_report::input(
             args.explore.as_deref(),
             &args.curve,
+            args.dataset.as_deref(),
             args.phase_pi,
             vec![command],
         )?;

@@ -304,3 +304,36 @@ fn the_oracle_prints_a_learning_curve_beside_random_and_sub_grid_sampling() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn collect_refuses_a_run_of_other_physics_in_a_folder() {
+    // A run whose record carries another bead material (as copied in from another
+    // dataset) does not match the folder's plan: collect refuses and names the mismatch.
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("tiny.toml");
+    std::fs::write(&spec, TINY.replace("budget = 10", "budget = 4")).unwrap();
+    let dir = tmp.path().join("d");
+    crate::succeed(granclust().args(explore_args(&spec, &dir)));
+    let point = dir.join("points/00000.json");
+    let mut file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&point).unwrap()).unwrap();
+    file["record"]["config"]["material"] = serde_json::json!({
+        "diameter": 0.002, "density": 2500.0, "youngs_modulus": 5e6, "shear_modulus": 1e6,
+        "poisson_ratio": 0.3, "restitution": 0.85, "friction": 0.4
+    });
+    std::fs::write(&point, serde_json::to_vec(&file).unwrap()).unwrap();
+    let out = granclust()
+        .args(["sweep", "collect", "--dir"])
+        .arg(&dir)
+        .arg("--out")
+        .arg(tmp.path().join("d.csv"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("does not match") && err.contains("material"),
+        "{err}"
+    );
+    assert!(!tmp.path().join("d.csv").exists());
+}

@@ -350,6 +350,8 @@ pub struct ExploreReportInput {
     pub rounds: Option<Table>,
     /// The check table.
     pub checks: Option<Table>,
+    /// A reference dataset's runs in the box against the map.
+    pub reference: Option<Table>,
     /// The learning curve, if a curve JSON was given.
     pub curve: Option<LearningCurve>,
     /// Its table.
@@ -372,7 +374,13 @@ pub fn write_explore_report(
             heading: "Explored state map".into(),
             paragraphs: input.map_notes.clone(),
             commands: input.commands.clone(),
-            tables: input.rounds.iter().chain(&input.checks).cloned().collect(),
+            tables: input
+                .rounds
+                .iter()
+                .chain(&input.checks)
+                .chain(&input.reference)
+                .cloned()
+                .collect(),
             figures: vec![FigureEntry {
                 caption: map.title.clone(),
                 files,
