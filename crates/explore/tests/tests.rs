@@ -2,3 +2,4 @@
 
 mod boundary;
 mod gp_reference;
+mod oracle;
