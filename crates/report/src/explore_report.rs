@@ -123,7 +123,15 @@ impl Figure for ExploreMap {
             "blue: predicted gas · red: predicted cluster · grey: uncertain (P(wrong) > {:.0} %) · dashed: boundary (mean = threshold) · dots: runs, colour = round · black ×: check points (ringed = map wrong)",
             100.0 * self.uncertain_p
         );
-        band.draw(&Text::new(key, (16, 40), text(13.0))).ctx()?;
+        band.draw(&Text::new(key, (16, 34), text(13.0))).ctx()?;
+        let rounds = self.runs.iter().map(|r| r.round).max().map_or(0, |m| m + 1);
+        for k in 0..rounds {
+            let x = 16 + 90 * k as i32;
+            band.draw(&Circle::new((x + 5, 60), 5, series_colour(k).filled()))
+                .ctx()?;
+            band.draw(&Text::new(format!("round {k}"), (x + 14, 53), text(13.0)))
+                .ctx()?;
+        }
         let areas = body.split_evenly((1, self.panels.len()));
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
             self.draw_panel(area, panel, self.panels.iter().position(|p| p == panel))?;
@@ -232,21 +240,6 @@ impl ExploreMap {
                     ))
                     .ctx()?;
             }
-        }
-        // Round key along the top of the plot.
-        let rounds = self.runs.iter().map(|r| r.round).max().map_or(0, |m| m + 1);
-        for k in 0..rounds {
-            let at = (
-                x0 + (x1 - x0) * (0.03 + 0.15 * k as f64),
-                y1 - (y1 - y0) * 0.04,
-            );
-            chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at(at)
-                        + Circle::new((0, 0), 5, series_colour(k).filled())
-                        + Text::new(format!("round {k}"), (8, -7), text(12.0)),
-                ))
-                .ctx()?;
         }
         Ok(())
     }
