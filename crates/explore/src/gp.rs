@@ -190,27 +190,38 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
 /// K⁻¹ = L⁻ᵀ L⁻¹ (row-major, full) from the Cholesky factor: the triangular inverse
 /// (n³/6) and the product (n³/6 with symmetry).
 fn inverse_from_factor(l: &[f64], n: usize) -> Vec<f64> {
-    // m = L⁻¹, lower triangular: m_ii = 1/l_ii, m_ij = −(Σ_{j≤k<i} l_ik m_kj) / l_ii.
+    // m = L⁻¹, lower triangular, row by row: m_i = (e_i − Σ_{k<i} l_ik m_k) / l_ii, an
+    // axpy over contiguous rows.
     let mut m = vec![0.0; n * n];
-    for j in 0..n {
-        m[j * n + j] = 1.0 / l[j * n + j];
-        for i in j + 1..n {
-            let mut s = 0.0;
-            for k in j..i {
-                s += l[i * n + k] * m[k * n + j];
+    for i in 0..n {
+        let (done, rest) = m.split_at_mut(i * n);
+        let row = &mut rest[..n];
+        row[i] = 1.0;
+        for k in 0..i {
+            let lik = l[i * n + k];
+            let src = &done[k * n..k * n + k + 1];
+            for (r, s) in row[..=k].iter_mut().zip(src) {
+                *r -= lik * s;
             }
-            m[i * n + j] = -s / l[i * n + i];
+        }
+        let inv = 1.0 / l[i * n + i];
+        row[..=i].iter_mut().for_each(|r| *r *= inv);
+    }
+    // K⁻¹ = mᵀ m: the lower triangle accumulated row k of m at a time, then mirrored.
+    let mut kinv = vec![0.0; n * n];
+    for k in 0..n {
+        let mk = &m[k * n..k * n + k + 1];
+        for i in 0..=k {
+            let a = mk[i];
+            let dst = &mut kinv[i * n..i * n + i + 1];
+            for (d, b) in dst.iter_mut().zip(&mk[..=i]) {
+                *d += a * b;
+            }
         }
     }
-    let mut kinv = vec![0.0; n * n];
     for i in 0..n {
-        for j in 0..=i {
-            let mut s = 0.0;
-            for k in i..n {
-                s += m[k * n + i] * m[k * n + j];
-            }
-            kinv[i * n + j] = s;
-            kinv[j * n + i] = s;
+        for j in 0..i {
+            kinv[j * n + i] = kinv[i * n + j];
         }
     }
     kinv
