@@ -114,15 +114,7 @@ fn resume_after_kill_9_proposes_the_rounds_of_an_uninterrupted_run() {
     let spec = tmp.path().join("tiny.toml");
     std::fs::write(&spec, TINY).unwrap();
     let whole = tmp.path().join("whole");
-    let out = granclust()
-        .args(explore_args(&spec, &whole))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::succeed(granclust().args(explore_args(&spec, &whole)));
     let want = rounds(&whole);
     assert_eq!(want.len(), 4, "{want:?}"); // rounds 0, 1, 2 and the final one
     // Killed twice, at a point file and in the middle of the next rounds, then resumed.
@@ -147,29 +139,16 @@ fn resume_after_kill_9_proposes_the_rounds_of_an_uninterrupted_run() {
         child.kill().unwrap(); // SIGKILL
         child.wait().unwrap();
     }
-    let out = granclust()
-        .args(explore_args(&spec, &cut))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::succeed(granclust().args(explore_args(&spec, &cut)));
     assert_eq!(rounds(&cut), want);
     // The folder collects into the usual dataset CSV: one row per run.
     let csv = tmp.path().join("cut.csv");
-    let out = granclust()
-        .args(["sweep", "collect", "--dir"])
-        .arg(&cut)
-        .arg("--out")
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    crate::succeed(
+        granclust()
+            .args(["sweep", "collect", "--dir"])
+            .arg(&cut)
+            .arg("--out")
+            .arg(&csv),
     );
     assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 11);
 }
@@ -201,17 +180,12 @@ fn check_points_are_predicted_before_they_run_and_compared_after() {
     assert_eq!(plan["points"].as_array().unwrap().len(), 7);
     // The report draws the map with its runs and check points.
     let report = tmp.path().join("report");
-    let out = granclust()
-        .args(["report", "--explore"])
-        .arg(&dir)
-        .arg("--out")
-        .arg(&report)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = crate::succeed(
+        granclust()
+            .args(["report", "--explore"])
+            .arg(&dir)
+            .arg("--out")
+            .arg(&report),
     );
     assert!(report.join("figures/explore-map.png").is_file());
     let md = std::fs::read_to_string(report.join("index.md")).unwrap();
@@ -280,17 +254,12 @@ fn the_oracle_prints_a_learning_curve_beside_random_and_sub_grid_sampling() {
     let curve = tempfile::tempdir().unwrap();
     let json = curve.path().join("ks.json");
     std::fs::write(&json, &out.stdout).unwrap();
-    let out = granclust()
-        .args(["report", "--curve"])
-        .arg(&json)
-        .arg("--out")
-        .arg(curve.path().join("report"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = crate::succeed(
+        granclust()
+            .args(["report", "--curve"])
+            .arg(&json)
+            .arg("--out")
+            .arg(curve.path().join("report")),
     );
     assert!(
         curve
