@@ -180,7 +180,7 @@ fn check_points_are_predicted_before_they_run_and_compared_after() {
     assert_eq!(plan["points"].as_array().unwrap().len(), 7);
     // The report draws the map with its runs and check points.
     let report = tmp.path().join("report");
-    let out = crate::succeed(
+    crate::succeed(
         granclust()
             .args(["report", "--explore"])
             .arg(&dir)
@@ -254,7 +254,7 @@ fn the_oracle_prints_a_learning_curve_beside_random_and_sub_grid_sampling() {
     let curve = tempfile::tempdir().unwrap();
     let json = curve.path().join("ks.json");
     std::fs::write(&json, &out.stdout).unwrap();
-    let out = crate::succeed(
+    crate::succeed(
         granclust()
             .args(["report", "--curve"])
             .arg(&json)
