@@ -12,6 +12,8 @@ mod analyze;
 mod bench;
 mod checks;
 mod error;
+mod explore;
+mod explore_report;
 mod explorer;
 mod predict;
 mod report;
@@ -49,6 +51,9 @@ enum Command {
     Sweep(sweep::Args),
     /// Draw the figures and the report of a study or a run.
     Report(report::Args),
+    /// Map the gas–cluster boundary adaptively: choose each round's runs where the state
+    /// is still uncertain (live, local or Slurm), or replay a dataset (--oracle).
+    Explore(explore::Args),
 }
 
 fn main() -> ExitCode {
@@ -127,5 +132,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Predict(args) => predict::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Report(args) => report::run(args),
+        Command::Explore(args) => explore::run(args),
     }
 }

@@ -31,6 +31,43 @@ pub struct Args {
     command: Command,
 }
 
+/// What an sbatch job array asks Slurm for (`sweep slurm`, `explore --slurm`).
+#[derive(clap::Args, Debug)]
+pub(crate) struct SlurmArgs {
+    /// Partition. Default: the cluster's default.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Wall-clock limit per task, [D-]HH:MM:SS.
+    #[arg(long, default_value = slurm::DEFAULT_TIME)]
+    pub time: String,
+    /// CPUs per task (the run's threads).
+    #[arg(long, default_value_t = slurm::DEFAULT_CPUS)]
+    pub cpus: u32,
+    /// Tasks running at once (the array's %M).
+    #[arg(long, default_value_t = slurm::DEFAULT_MAX_PARALLEL)]
+    pub max_parallel: u32,
+}
+
+impl SlurmArgs {
+    /// The script options for the tasks of `binary` on the folder `dir`.
+    pub(crate) fn options(
+        &self,
+        binary: &Path,
+        dir: &Path,
+        job_name: String,
+    ) -> anyhow::Result<SlurmOptions> {
+        Ok(SlurmOptions {
+            partition: self.partition.clone(),
+            time: self.time.clone(),
+            cpus: self.cpus,
+            max_parallel: self.max_parallel,
+            binary: absolute(binary)?,
+            dir: absolute(dir)?,
+            job_name,
+        })
+    }
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Write the plan of a grid (every point with its index, seed and config) into DIR.
@@ -96,18 +133,8 @@ enum Command {
         /// Sweep folder.
         #[arg(long)]
         dir: PathBuf,
-        /// Partition. Default: the cluster's default.
-        #[arg(long)]
-        partition: Option<String>,
-        /// Wall-clock limit per task, [D-]HH:MM:SS.
-        #[arg(long, default_value = slurm::DEFAULT_TIME)]
-        time: String,
-        /// CPUs per task (the run's threads).
-        #[arg(long, default_value_t = slurm::DEFAULT_CPUS)]
-        cpus: u32,
-        /// Tasks running at once (the array's %M).
-        #[arg(long, default_value_t = slurm::DEFAULT_MAX_PARALLEL)]
-        max_parallel: u32,
+        #[command(flatten)]
+        job: SlurmArgs,
         /// Submit only the points not done yet (default: every point).
         #[arg(long)]
         missing: bool,
@@ -175,10 +202,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Command::Slurm {
             dir,
-            partition,
-            time,
-            cpus,
-            max_parallel,
+            job,
             missing,
             binary,
         } => {
@@ -187,22 +211,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 Some(b) => b,
                 None => std::env::current_exe().context("locating the granclust binary")?,
             };
-            let opts = SlurmOptions {
-                partition,
-                time,
-                cpus,
-                max_parallel,
-                binary: absolute(&binary)?,
-                dir: absolute(&dir)?,
-                job_name: String::new(),
-            };
-            slurm_script(opts, missing)
+            slurm_script(job.options(&binary, &dir, String::new())?, missing)
         }
     }
 }
 
 /// Maps a sweep error to exit code 2 (bad input) or 1.
-fn sweep_error(e: SweepError) -> anyhow::Error {
+pub(crate) fn sweep_error(e: SweepError) -> anyhow::Error {
     if e.is_bad_input() {
         bad_input(e)
     } else {
@@ -210,7 +225,7 @@ fn sweep_error(e: SweepError) -> anyhow::Error {
     }
 }
 
-fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
+pub(crate) fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
     std::path::absolute(path).with_context(|| format!("resolving {}", path.display()))
 }
 
@@ -269,6 +284,34 @@ fn run_points(
     options: RunOptions,
     no_progress: bool,
 ) -> anyhow::Result<ExitCode> {
+    let summary = run_with_progress(dir, Points::Selection(selection), options, no_progress)?;
+    if summary.failed.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        anyhow::bail!(
+            "{} point(s) failed ({}); see `granclust sweep status --dir {}`",
+            summary.failed.len(),
+            slurm::array_spec(&summary.failed),
+            dir.display()
+        )
+    }
+}
+
+/// Which points [`run_with_progress`] runs.
+pub(crate) enum Points<'a> {
+    /// A selection of the plan.
+    Selection(Selection),
+    /// These plan indices (an explore round).
+    Indices(&'a [usize]),
+}
+
+/// Runs points with the progress bar (or one line per point) and prints the summary.
+pub(crate) fn run_with_progress(
+    dir: &Path,
+    points: Points,
+    options: RunOptions,
+    no_progress: bool,
+) -> anyhow::Result<sweep::RunSummary> {
     let bar = if no_progress {
         ProgressBar::hidden()
     } else {
@@ -351,7 +394,11 @@ fn run_points(
         }
         redraw(&fr);
     };
-    let summary = sweep::run(dir, selection, options, &runner, &on_event).map_err(sweep_error)?;
+    let summary = match points {
+        Points::Selection(selection) => sweep::run(dir, selection, options, &runner, &on_event),
+        Points::Indices(indices) => sweep::run_indices(dir, indices, options, &runner, &on_event),
+    }
+    .map_err(sweep_error)?;
     bar.finish_and_clear();
     eprintln!(
         "{}: {} selected, {} already done, {} finished now, {} failed, {} busy elsewhere",
@@ -362,16 +409,7 @@ fn run_points(
         summary.failed.len(),
         summary.busy.len()
     );
-    if summary.failed.is_empty() {
-        Ok(ExitCode::SUCCESS)
-    } else {
-        anyhow::bail!(
-            "{} point(s) failed ({}); see `granclust sweep status --dir {}`",
-            summary.failed.len(),
-            slurm::array_spec(&summary.failed),
-            dir.display()
-        )
-    }
+    Ok(summary)
 }
 
 fn status(dir: &Path) -> anyhow::Result<ExitCode> {

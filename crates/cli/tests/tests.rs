@@ -2,6 +2,7 @@
 
 mod bench;
 mod cpu;
+mod explore;
 mod inputs;
 mod robustness;
 mod shipped;

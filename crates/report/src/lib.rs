@@ -12,6 +12,7 @@ mod colour_bar;
 mod confusion;
 mod document;
 mod error;
+mod explore_report;
 mod explorer;
 mod figure;
 mod font;
@@ -34,6 +35,10 @@ pub use colour::{DivergingMap, series_colour, viridis};
 pub use confusion::{ConfusionData, ConfusionTable};
 pub use document::{Document, DocumentFiles, FigureEntry, Section, Table, base64};
 pub use error::ReportError;
+pub use explore_report::{
+    CurveSeries, ExploreMap, ExplorePanel, ExploreReportInput, LearningCurve, MapCheck, MapRun,
+    write_explore_report,
+};
 pub use explorer::{
     EXPLORER_FILE, ExplorerCriterion, ExplorerData, ExplorerModel, ExplorerRun, write_explorer,
 };
