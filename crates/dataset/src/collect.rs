@@ -76,6 +76,11 @@ pub struct DatasetRow {
     pub version: String,
     /// Wall-clock cost of the run (s).
     pub wall_seconds: f64,
+    /// [`RunConfig::physics_key`]: empty for SPEC §1's physics. Written as a last `physics`
+    /// column only when some row has other physics, so that the SPEC §3 columns of a dataset
+    /// of the reference physics stay as they are.
+    #[serde(skip)]
+    pub physics: String,
 }
 
 /// The fields of a run record the dataset reads (others are ignored).
@@ -130,8 +135,51 @@ pub fn row_of_record(record: &serde_json::Value) -> Result<DatasetRow, String> {
         frames_per_period: r.config.frames_per_period,
         version: r.version,
         wall_seconds: r.wall_seconds,
+        physics: r.config.physics_key(),
     })
 }
+
+/// The CSV of `rows`: the SPEC §3 columns, and a last `physics` column when some row's physics
+/// differs from SPEC §1.
+pub fn csv_bytes(rows: &[DatasetRow]) -> std::io::Result<Vec<u8>> {
+    let other_physics = rows.iter().any(|r| !r.physics.is_empty());
+    let mut writer = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    let mut header: Vec<&str> = COLUMNS.to_vec();
+    if other_physics {
+        header.push(PHYSICS_COLUMN);
+    }
+    writer.write_record(&header)?;
+    for row in rows {
+        // One record: the row's fields, then its physics.
+        let mut line = csv::WriterBuilder::new()
+            .has_headers(false)
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(Vec::new());
+        line.serialize(row)?;
+        let line = line
+            .into_inner()
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        let mut record = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_reader(line.as_slice())
+            .records()
+            .next()
+            .transpose()?
+            .unwrap_or_default();
+        if other_physics {
+            record.push_field(&row.physics);
+        }
+        writer.write_record(&record)?;
+    }
+    writer
+        .into_inner()
+        .map_err(|e| std::io::Error::other(e.to_string()))
+}
+
+/// The last column of a dataset of other physics than SPEC §1 ([`RunConfig::physics_key`]).
+pub const PHYSICS_COLUMN: &str = "physics";
 
 /// What [`collect`] wrote.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -161,20 +209,7 @@ pub fn collect(dir: &Path, out: &Path) -> Result<CollectSummary, SweepError> {
             }
         }
     }
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    if rows.is_empty() {
-        writer
-            .write_record(COLUMNS)
-            .map_err(|e| SweepError::io(out, e.into()))?;
-    }
-    for row in &rows {
-        writer
-            .serialize(row)
-            .map_err(|e| SweepError::io(out, e.into()))?;
-    }
-    let bytes = writer
-        .into_inner()
-        .map_err(|e| SweepError::io(out, std::io::Error::other(e.to_string())))?;
+    let bytes = csv_bytes(&rows).map_err(|e| SweepError::io(out, e))?;
     store::write_atomic(out, &bytes, true)?;
     Ok(CollectSummary {
         rows: rows.len(),
@@ -185,6 +220,34 @@ pub fn collect(dir: &Path, out: &Path) -> Result<CollectSummary, SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_physics_column_is_written_only_for_other_physics_than_the_spec() {
+        let mut cfg = RunConfig::default();
+        assert_eq!(cfg.physics_key(), "");
+        cfg.frequency_hz = 30.0;
+        cfg.gravity = [0.0, 0.0, -0.0981];
+        assert_eq!(cfg.physics_key(), "frequency_hz=30;gravity=0/0/-0.0981");
+        let record = |cfg: &RunConfig| {
+            serde_json::json!({"config": cfg, "fill_fraction": 0.03, "delta_min": 0.01,
+                "delta_min_phase": 0.0, "delta_min_fixed": 0.02, "phi_caged": 0.0,
+                "phi_caged_phase": 0.0, "state_ks": "gas", "state_caging": "gas",
+                "dt": 5e-6, "version": "v", "wall_seconds": 1.0})
+        };
+        let spec = row_of_record(&record(&RunConfig::default())).unwrap();
+        let other = row_of_record(&record(&cfg)).unwrap();
+        let plain = String::from_utf8(csv_bytes(std::slice::from_ref(&spec)).unwrap()).unwrap();
+        assert_eq!(plain.lines().next().unwrap(), COLUMNS.join(","));
+        let both = String::from_utf8(csv_bytes(&[spec, other]).unwrap()).unwrap();
+        let lines: Vec<&str> = both.lines().collect();
+        assert!(lines[0].ends_with(",physics"), "{}", lines[0]);
+        assert!(lines[1].ends_with(','), "{}", lines[1]);
+        assert!(
+            lines[2].ends_with(",frequency_hz=30;gravity=0/0/-0.0981"),
+            "{}",
+            lines[2]
+        );
+    }
 
     #[test]
     fn row_struct_has_the_spec_columns_in_order() {
@@ -210,6 +273,7 @@ mod tests {
             frames_per_period: 1,
             version: "v".into(),
             wall_seconds: 1.0,
+            physics: String::new(),
         };
         w.serialize(&row).unwrap();
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();

@@ -215,6 +215,7 @@ mod tests {
             frames_per_period: 60,
             version: "v".into(),
             wall_seconds: 1.0,
+            physics: String::new(),
         }
     }
 

@@ -56,6 +56,46 @@ pub struct RunConfig {
     pub cell: Cell,
 }
 
+impl RunConfig {
+    /// The run's physics where it differs from SPEC §1, as `key=value` pairs joined by `;`
+    /// (empty for the SPEC's physics): the `physics` column of a dataset CSV, which keeps
+    /// datasets of different physics from being studied as one.
+    pub fn physics_key(&self) -> String {
+        let d = RunConfig::default();
+        let mut parts = Vec::new();
+        if self.frequency_hz != d.frequency_hz {
+            parts.push(format!("frequency_hz={}", self.frequency_hz));
+        }
+        if self.gravity != d.gravity {
+            let [x, y, z] = self.gravity;
+            parts.push(format!("gravity={x}/{y}/{z}"));
+        }
+        for (group, value, default) in [
+            (
+                "material",
+                serde_json::to_value(&self.material),
+                serde_json::to_value(&d.material),
+            ),
+            (
+                "cell",
+                serde_json::to_value(&self.cell),
+                serde_json::to_value(&d.cell),
+            ),
+        ] {
+            if let (Ok(serde_json::Value::Object(v)), Ok(serde_json::Value::Object(d))) =
+                (value, default)
+            {
+                for (k, x) in &v {
+                    if d.get(k) != Some(x) {
+                        parts.push(format!("{group}.{k}={x}"));
+                    }
+                }
+            }
+        }
+        parts.join(";")
+    }
+}
+
 fn is_default_material(m: &Material) -> bool {
     *m == Material::default()
 }

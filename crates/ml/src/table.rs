@@ -131,8 +131,38 @@ impl Table {
         };
         let mut x = Vec::new();
         let mut targets: Vec<Vec<f64>> = vec![Vec::new(); labels.len()];
+        // A `physics` column (`granclust sweep collect` of runs of other physics than SPEC §1)
+        // must hold one value: runs of two physics are two datasets, never one study.
+        let physics_col = col("physics");
+        let mut physics: Option<(String, usize)> = None;
         for (r, record) in reader.records().enumerate() {
             let record = record.map_err(csv_err)?;
+            if let Some(c) = physics_col {
+                let here = record.get(c).unwrap_or("").to_string();
+                match &physics {
+                    None => physics = Some((here, r + 1)),
+                    Some((first, first_row)) if *first != here => {
+                        let name = |p: &str| {
+                            if p.is_empty() {
+                                "the SPEC's physics".to_string()
+                            } else {
+                                format!("\"{p}\"")
+                            }
+                        };
+                        return Err(MlError::Csv {
+                            path: path.to_path_buf(),
+                            message: format!(
+                                "rows of different physics: row {first_row} has {}, row {} has {}; \
+                                 a study takes one physics: split the CSV by its `physics` column",
+                                name(first),
+                                r + 1,
+                                name(&here)
+                            ),
+                        });
+                    }
+                    Some(_) => {}
+                }
+            }
             let row = r + 1;
             let line = record.position().map_or(row + 1, |p| p.line() as usize);
             let cell = |c: usize| -> Result<f64, MlError> {
@@ -483,6 +513,23 @@ mod tests {
             x,
             targets: vec![(Criterion::Ks, vec![0.0; n])],
         }
+    }
+
+    #[test]
+    fn rows_of_two_physics_are_refused_as_one_dataset() {
+        let head = "n_particles,amplitude_mm,phase_shift_pi,delta_min,phi_caged,label_ks,label_caging,physics\n";
+        let one = "2000,3.0,1.0,0.01,0.0,0,0,frequency_hz=30\n2100,3.0,1.0,0.01,0.0,0,0,frequency_hz=30\n";
+        assert!(
+            Table::from_csv_bytes(Path::new("a.csv"), format!("{head}{one}").as_bytes()).is_ok()
+        );
+        let mixed = "2000,3.0,1.0,0.01,0.0,0,0,\n2100,3.0,1.0,0.01,0.0,0,0,frequency_hz=30\n";
+        let err = Table::from_csv_bytes(Path::new("m.csv"), format!("{head}{mixed}").as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("rows of different physics") && err.contains("frequency_hz=30"),
+            "{err}"
+        );
     }
 
     #[test]
