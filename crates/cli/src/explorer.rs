@@ -164,3 +164,105 @@ pub fn answer(data: &ExplorerData) -> Vec<String> {
     }
     out
 }
+
+/// The page's data for an explore folder: the surrogate of each explored criterion on nodes
+/// over the explored box (21 N × 25 A, and up to 33 θ when θ is searched), its mean as the
+/// "regressor" and its P(cluster) as the "classifier", and the folder's runs.
+pub fn explore_data(dir: &Path) -> anyhow::Result<ExplorerData> {
+    use granclust_dataset::explore::{self, Explore};
+    let ex = Explore::from_file(&dir.join(explore::SPEC_FILE))
+        .map_err(|e| anyhow::anyhow!("explorer: {e}"))?;
+    let (surrogates, obs) =
+        explore::final_surrogates(dir, &ex).map_err(|e| anyhow::anyhow!("explorer: {e}"))?;
+    let nodes = |k: usize, count: usize, integer: bool| -> Vec<f64> {
+        let a = &ex.domain.axes[k];
+        if !a.is_free() {
+            return vec![a.lo];
+        }
+        let mut v: Vec<f64> = (0..count)
+            .map(|i| a.lo + (a.hi - a.lo) * i as f64 / (count - 1) as f64)
+            .map(|x| if integer { x.round() } else { x })
+            .collect();
+        v.dedup();
+        v
+    };
+    let (n, a, theta) = (
+        nodes(0, 21, true),
+        nodes(1, A_NODES, false),
+        nodes(2, THETA_NODES, false),
+    );
+    let mut points = Vec::with_capacity(n.len() * a.len() * theta.len());
+    for &t in &theta {
+        for &aj in &a {
+            for &ni in &n {
+                points.push(vec![ni, aj, t]);
+            }
+        }
+    }
+    let preds = explore::predict_at(&ex, &surrogates, &points);
+    let bounds = |k: usize| [ex.domain.axes[k].lo, ex.domain.axes[k].hi];
+    let criteria = surrogates
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let id = s.criterion.name();
+            let scale = criterion_scale(id);
+            let mean = preds.iter().map(|p| p[k].mean).collect();
+            let p_cluster = preds
+                .iter()
+                .map(|p| {
+                    let p = &p[k];
+                    if p.state == "cluster" {
+                        1.0 - p.p_wrong
+                    } else {
+                        p.p_wrong
+                    }
+                })
+                .collect();
+            ExplorerCriterion {
+                id: id.into(),
+                symbol: scale.symbol.clone(),
+                threshold: scale.threshold,
+                cluster_above: scale.cluster_above,
+                domain: [bounds(0), bounds(1), bounds(2)],
+                models: vec![
+                    ExplorerModel {
+                        id: "gp_mean".into(),
+                        name: "Gaussian process, posterior mean".into(),
+                        kind: "regressor".into(),
+                        values: mean,
+                    },
+                    ExplorerModel {
+                        id: "gp_p_cluster".into(),
+                        name: "Gaussian process, P(cluster)".into(),
+                        kind: "classifier".into(),
+                        values: p_cluster,
+                    },
+                ],
+            }
+        })
+        .collect::<Vec<_>>();
+    let runs = obs
+        .iter()
+        .map(|o| ExplorerRun {
+            x: [o.point[0], o.point[1], o.point[2]],
+            values: surrogates.iter().map(|s| o.value(s.criterion)).collect(),
+        })
+        .collect();
+    Ok(ExplorerData {
+        title: "granclust explored phase diagram".into(),
+        source: format!(
+            "The surrogates of the explore folder {} after {} runs, granclust {}: the posterior \
+             mean of each criterion and P(cluster) under it.",
+            dir.display(),
+            obs.len(),
+            granclust_dataset::run::VERSION
+        ),
+        n,
+        a,
+        theta,
+        fill: [1e-3, 0.040, 0.030, 0.030],
+        criteria,
+        runs,
+    })
+}

@@ -239,6 +239,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.phase_pi,
             vec![command],
         )?;
+        if let Some(dir) = &args.explore {
+            let data = crate::explorer::explore_data(dir)?;
+            let page = granclust_report::write_explorer(&data, &args.out).map_err(classify)?;
+            println!("wrote {}", page.display());
+        }
         let (doc, files) = granclust_report::write_explore_report(input, &args.out)
             .map_err(classify)
             .context("granclust report --explore/--curve")?;

@@ -191,6 +191,11 @@ fn check_points_are_predicted_before_they_run_and_compared_after() {
     let md = std::fs::read_to_string(report.join("index.md")).unwrap();
     assert!(md.contains("7 finished runs in 2 rounds"), "{md}");
     assert!(md.contains("Check points: 3 of 3 run"), "{md}");
+    // And the interactive page of the surrogates, linked from the report, with the 7 runs.
+    let page = std::fs::read_to_string(report.join("explorer.html")).unwrap();
+    assert!(page.contains("\"id\":\"gp_mean\"") && page.contains("\"id\":\"gp_p_cluster\""));
+    assert_eq!(page.matches("\"x\":[").count(), 7, "one entry per run");
+    assert!(md.contains("(explorer.html)"), "{md}");
 }
 
 #[test]

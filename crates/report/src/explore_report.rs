@@ -366,7 +366,17 @@ pub fn write_explore_report(
         sections.push(Section {
             heading: "Explored state map".into(),
             paragraphs: input.map_notes.clone(),
-            links: Vec::new(),
+            // The binary writes the interactive page first when it has the folder's surrogates.
+            links: if out.join(crate::EXPLORER_FILE).is_file() {
+                vec![(
+                    "Interactive map: switch criterion and surrogate, read the mean and P(cluster) \
+                     under the pointer"
+                        .into(),
+                    crate::EXPLORER_FILE.into(),
+                )]
+            } else {
+                Vec::new()
+            },
             commands: input.commands.clone(),
             tables: input
                 .rounds
