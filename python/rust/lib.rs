@@ -117,19 +117,24 @@ fn simulate<'py>(
 
 /// Walls from a (6,) array [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] (m).
 fn walls_of(w: &[f64]) -> PyResult<Walls> {
-    match *w {
-        [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] => Ok(Walls {
-            x_lo,
-            x_hi,
-            y_lo,
-            y_hi,
-            z_lo,
-            z_hi,
-        }),
-        _ => Err(value_error(format!(
+    let w: [f64; 6] = w.try_into().map_err(|_| {
+        value_error(format!(
             "walls has {} values; give 6: [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] in m",
             w.len()
-        ))),
+        ))
+    })?;
+    Ok(Walls::from_array(w))
+}
+
+/// The frame at `time` of bead columns `xyz`.
+fn frame<'a>(time: f64, xyz: &'a [Vec<f64>; 3], radius: &'a [f64], walls: Walls) -> Frame<'a> {
+    Frame {
+        time,
+        x: &xyz[0],
+        y: &xyz[1],
+        z: &xyz[2],
+        radius,
+        walls,
     }
 }
 
@@ -168,17 +173,8 @@ fn voronoi_volumes<'py>(
         )));
     }
     let w = walls_of(walls.as_slice().map_err(value_error)?)?;
-    let [x, y, z] = columns(p);
-    let v = py.allow_threads(|| {
-        tessellate(&Frame {
-            time: 0.0,
-            x: &x,
-            y: &y,
-            z: &z,
-            radius: r,
-            walls: w,
-        })
-    });
+    let xyz = columns(p);
+    let v = py.allow_threads(|| tessellate(&frame(0.0, &xyz, r, w)));
     Ok(PyArray1::from_vec(py, v.map_err(value_error)?))
 }
 
@@ -259,33 +255,18 @@ fn criteria<'py>(
                 skipped += 1;
                 continue;
             };
-            let [x, y, z] = columns(&p[k * n * 3..(k + 1) * n * 3]);
+            let xyz = columns(&p[k * n * 3..(k + 1) * n * 3]);
             let walls = Walls::piston_law(tk, cell, amplitude, frequency, theta);
-            let frame = Frame {
-                time: tk,
-                x: &x,
-                y: &y,
-                z: &z,
-                radius: r,
-                walls,
-            };
-            acc.add_frame(period, phase, &frame)
+            acc.add_frame(period, phase, &frame(tk, &xyz, r, walls))
                 .map_err(|e| format!("frame {k}, t = {tk} s, period {period}, phase {phase}: {e}"))?;
-            last = Some((x, y, z, walls, tk));
+            last = Some((xyz, walls, tk));
         }
-        let Some((x, y, z, walls, tk)) = last else {
+        let Some((xyz, walls, tk)) = last else {
             return Err(format!("no frame to analyse ({f} frames, {skipped} in the {transient} transient periods)"));
         };
         let analysed = acc.frames();
         let criteria = acc.finish().map_err(|e| format!("{e} ({f} frames, {skipped} skipped as transient, {analysed} analysed)"))?;
-        let frame = Frame {
-            time: tk,
-            x: &x,
-            y: &y,
-            z: &z,
-            radius: r,
-            walls,
-        };
+        let frame = frame(tk, &xyz, r, walls);
         let volumes = tessellate(&frame).map_err(|e| e.to_string())?;
         let phi = local_packing_fractions(&frame, &volumes);
         let caged: Vec<bool> = volumes

@@ -48,6 +48,19 @@ impl Walls {
         }
     }
 
+    /// Walls from `[x_lo, x_hi, y_lo, y_hi, z_lo, z_hi]` (m), the order of the engine's
+    /// `World::walls()` and of a dump's BOX BOUNDS.
+    pub fn from_array([x_lo, x_hi, y_lo, y_hi, z_lo, z_hi]: [f64; 6]) -> Self {
+        Self {
+            x_lo,
+            x_hi,
+            y_lo,
+            y_hi,
+            z_lo,
+            z_hi,
+        }
+    }
+
     /// Cross-section `(y_hi − y_lo)(z_hi − z_lo)` (m²).
     pub fn cross_section(&self) -> f64 {
         (self.y_hi - self.y_lo) * (self.z_hi - self.z_lo)

@@ -152,26 +152,12 @@ pub fn csv_bytes(rows: &[DatasetRow]) -> std::io::Result<Vec<u8>> {
     }
     writer.write_record(&header)?;
     for row in rows {
-        // One record: the row's fields, then its physics.
-        let mut line = csv::WriterBuilder::new()
-            .has_headers(false)
-            .terminator(csv::Terminator::Any(b'\n'))
-            .from_writer(Vec::new());
-        line.serialize(row)?;
-        let line = line
-            .into_inner()
-            .map_err(|e| std::io::Error::other(e.to_string()))?;
-        let mut record = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .from_reader(line.as_slice())
-            .records()
-            .next()
-            .transpose()?
-            .unwrap_or_default();
+        // A tuple of the row and its physics serialises as one record, the struct's fields first.
         if other_physics {
-            record.push_field(&row.physics);
+            writer.serialize((row, &row.physics))?;
+        } else {
+            writer.serialize(row)?;
         }
-        writer.write_record(&record)?;
     }
     writer
         .into_inner()

@@ -216,21 +216,13 @@ pub fn run_point_with(
         let period = (k / frames as u64) as u32;
         if period >= cfg.transient {
             let t0 = Instant::now();
-            let [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] = world.walls();
             let frame = Frame {
                 time: world.time(),
                 x: world.x(),
                 y: world.y(),
                 z: world.z(),
                 radius: world.radius(),
-                walls: Walls {
-                    x_lo,
-                    x_hi,
-                    y_lo,
-                    y_hi,
-                    z_lo,
-                    z_hi,
-                },
+                walls: Walls::from_array(world.walls()),
             };
             // On the engine's pool: a `--threads 1` run (a sweep job, a Slurm task with one
             // CPU) uses one thread for its criteria too, not one per core of the machine.

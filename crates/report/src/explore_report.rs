@@ -11,8 +11,6 @@ use plotters::prelude::*;
 
 use crate::figure::{DrawContext, DrawResult, Figure};
 use crate::font::text;
-use crate::iso::iso_lines;
-use crate::stroke::{DASHED, pattern_pieces};
 use crate::study_report::FIGURES_DIR;
 use crate::*;
 
@@ -202,20 +200,7 @@ impl ExploreMap {
             }
         }
         chart.draw_series(rects).ctx()?;
-        let plot = chart.plotting_area().clone();
-        let to_px = |p: (f64, f64)| {
-            let q = plot.map_coordinate(&p);
-            (q.0 as f64, q.1 as f64)
-        };
-        let black = ShapeStyle::from(&BLACK).stroke_width(2);
-        let lines = iso_lines(xs, ys, &panel.mean, panel.threshold).map_err(|e| e.to_string())?;
-        for line in &lines {
-            for piece in pattern_pieces(line, &DASHED, to_px) {
-                chart
-                    .draw_series(std::iter::once(PathElement::new(piece, black)))
-                    .ctx()?;
-            }
-        }
+        crate::map::draw_boundary(&mut chart, xs, ys, &panel.mean, panel.threshold)?;
         let mut marks = Vec::new();
         for r in &self.runs {
             let c = series_colour(r.round);

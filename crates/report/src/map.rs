@@ -288,14 +288,7 @@ fn draw_panel<DB: DrawingBackend>(
         (q.0 as f64, q.1 as f64)
     };
     let black = ShapeStyle::from(&BLACK).stroke_width(2);
-    let lines = iso_lines(xs, ys, grid, data.criterion.threshold).map_err(|e| e.to_string())?;
-    for line in &lines {
-        for piece in pattern_pieces(line, &DASHED, to_px) {
-            chart
-                .draw_series(std::iter::once(PathElement::new(piece, black)))
-                .ctx()?;
-        }
-    }
+    draw_boundary(&mut chart, xs, ys, grid, data.criterion.threshold)?;
     if let Some(edge) = data.training_edge {
         let line = match edge {
             TrainingEdge::MaxParticles(n) => vec![(n, y0), (n, y1)],
@@ -431,4 +424,33 @@ fn draw_colour_bar<DB: DrawingBackend>(
 /// A colour-bar tick: three decimals, never "-0.000".
 fn tick(v: f64) -> String {
     crate::figure::tick_label(v, 3)
+}
+
+/// The boundary of a map: the iso-line of `grid` (rows along `ys`, columns along `xs`) at
+/// `threshold`, dashed black, on `chart` (the study's phase maps and the explored maps).
+pub(crate) fn draw_boundary<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    xs: &[f64],
+    ys: &[f64],
+    grid: &[Vec<f64>],
+    threshold: f64,
+) -> DrawResult {
+    let plot = chart.plotting_area().clone();
+    let to_px = |p: (f64, f64)| {
+        let q = plot.map_coordinate(&p);
+        (q.0 as f64, q.1 as f64)
+    };
+    let black = ShapeStyle::from(&BLACK).stroke_width(2);
+    for line in &iso_lines(xs, ys, grid, threshold).map_err(|e| e.to_string())? {
+        for piece in pattern_pieces(line, &DASHED, to_px) {
+            chart
+                .draw_series(std::iter::once(PathElement::new(piece, black)))
+                .ctx()?;
+        }
+    }
+    Ok(())
 }
