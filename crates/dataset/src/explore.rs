@@ -412,6 +412,7 @@ impl Explore {
             max_overlap_fraction: s.physics.max_overlap_fraction,
             material: s.physics.material.clone(),
             cell: s.physics.cell.clone(),
+            contact: s.physics.contact,
         }
     }
 

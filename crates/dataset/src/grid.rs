@@ -47,6 +47,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use granclust_dem::config::{Cell, Material};
+use granclust_dem::contact::ContactLaw;
 
 use crate::record::{DEFAULT_SEED, RunConfig};
 
@@ -259,6 +260,11 @@ pub struct Physics {
     /// 0.040 × 0.030 × 0.030.
     #[serde(default)]
     pub cell: Cell,
+    /// The contact law, e.g. `contact = { damping = "viscoelastic_tensile", tangential =
+    /// "mindlin_liggghts" }` (the LIGGGHTS 3.8 variants of docs/liggghts-compare.md).
+    /// Default: SPEC §1's.
+    #[serde(default)]
+    pub contact: ContactLaw,
 }
 
 impl Physics {
@@ -285,6 +291,7 @@ impl Default for Physics {
             max_overlap_fraction: default_max_overlap(),
             material: Material::default(),
             cell: Cell::default(),
+            contact: ContactLaw::default(),
         }
     }
 }
@@ -446,6 +453,7 @@ impl Grid {
                     max_overlap_fraction: spec.physics.max_overlap_fraction,
                     material: spec.physics.material.clone(),
                     cell: spec.physics.cell.clone(),
+                    contact: spec.physics.contact,
                 },
             }
         };

@@ -2,6 +2,7 @@
 //! and what a sweep stores per point (one JSON file per finished point).
 
 use granclust_dem::config::{Cell, Material};
+use granclust_dem::contact::ContactLaw;
 use serde::{Deserialize, Serialize};
 
 /// Everything that defines one run. Units are in the field names
@@ -54,6 +55,11 @@ pub struct RunConfig {
     /// the JSON when it is the default, as `material`).
     #[serde(default, skip_serializing_if = "is_default_cell")]
     pub cell: Cell,
+    /// The contact law. Default: SPEC §1's (Hertz, viscoelastic damping with Fn ≥ 0,
+    /// Mindlin); left out of the JSON when it is the default, as `material`. The other
+    /// laws exist for the LIGGGHTS comparison (docs/liggghts-compare.md).
+    #[serde(default, skip_serializing_if = "is_default_contact")]
+    pub contact: ContactLaw,
 }
 
 impl RunConfig {
@@ -81,6 +87,11 @@ impl RunConfig {
                 serde_json::to_value(&self.cell),
                 serde_json::to_value(&d.cell),
             ),
+            (
+                "contact",
+                serde_json::to_value(self.contact),
+                serde_json::to_value(d.contact),
+            ),
         ] {
             if let (Ok(serde_json::Value::Object(v)), Ok(serde_json::Value::Object(d))) =
                 (value, default)
@@ -102,6 +113,10 @@ fn is_default_material(m: &Material) -> bool {
 
 fn is_default_cell(c: &Cell) -> bool {
     *c == Cell::default()
+}
+
+fn is_default_contact(c: &ContactLaw) -> bool {
+    *c == ContactLaw::default()
 }
 
 fn default_max_overlap_fraction() -> f64 {
@@ -128,6 +143,7 @@ impl Default for RunConfig {
             max_overlap_fraction: default_max_overlap_fraction(),
             material: Material::default(),
             cell: Cell::default(),
+            contact: ContactLaw::default(),
         }
     }
 }

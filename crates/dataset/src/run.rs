@@ -107,6 +107,7 @@ pub fn sim_config(cfg: &RunConfig, threads: usize) -> SimConfig {
     sim.max_overlap_fraction = cfg.max_overlap_fraction;
     sim.material = cfg.material.clone();
     sim.cell = cfg.cell.clone();
+    sim.contact = cfg.contact;
     sim
 }
 

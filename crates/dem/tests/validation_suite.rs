@@ -29,6 +29,13 @@ fn oblique_impacts_follow_sliding_and_sticking_regimes() {
     assert_all(validation::impact::oblique_checks());
 }
 
+/// Oblique impact on a wall while it sticks: rebound velocity and spin within 1 % of the
+/// Hertz–Mindlin contact ODE (Maw et al. 1976), for G = 1 MPa and G = Y/2(1+ν), μ = 10 and 0.4.
+#[test]
+fn oblique_sticking_impacts_follow_the_hertz_mindlin_ode() {
+    assert_all(validation::sticking::sticking_checks());
+}
+
 /// F_ij = −F_ji bit for bit for every pair of a dense random packing.
 #[test]
 fn pair_forces_obey_newtons_third_law() {

@@ -36,18 +36,28 @@ pub enum NormalModel {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum DampingModel {
-    /// γ = −2 √(5/6) β √(S m*) (LIGGGHTS hertz).
+    /// γ = −2 √(5/6) β √(S m*) (LIGGGHTS hertz), and Fn clamped to ≥ 0 (SPEC §1).
     #[default]
     Viscoelastic,
+    /// As `Viscoelastic` but without the clamp: near the end of a contact the damping
+    /// pulls (Fn < 0), as in LIGGGHTS 3.8's `hertz` model without `limitForce on` (its
+    /// default). Not SPEC §1: for comparisons with LIGGGHTS (docs/liggghts-compare.md).
+    ViscoelasticTensile,
 }
 
 /// Tangential model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum TangentialModel {
-    /// Mindlin spring with history and the Coulomb limit.
+    /// Mindlin spring with history and the Coulomb limit on the whole tangential force
+    /// (SPEC §1).
     #[default]
     Mindlin,
+    /// LIGGGHTS 3.8's `tangential history`: the Coulomb limit μ|Fn| caps the spring force
+    /// alone, the damping is added only while the spring sticks (so |Ft| may exceed μ Fn),
+    /// and the history is projected on the tangent plane without keeping its length. Not
+    /// SPEC §1: for comparisons with LIGGGHTS (docs/liggghts-compare.md).
+    MindlinLiggghts,
 }
 
 /// The composed contact law. Default: Hertz + viscoelastic + Mindlin (SPEC §1).
@@ -129,7 +139,8 @@ pub struct ContactOut {
     pub force: [f64; 3],
     /// Tangential part of the force on a (N), for the torque.
     pub f_t: [f64; 3],
-    /// Normal force magnitude (N), ≥ 0 (repulsive).
+    /// Normal force magnitude (N), ≥ 0 (repulsive); negative only with
+    /// [`DampingModel::ViscoelasticTensile`].
     pub f_n: f64,
 }
 
@@ -138,7 +149,8 @@ impl ContactLaw {
     /// pointing from a to b, relative contact-point velocity `v_rel` = v_a − v_b (m/s),
     /// tangential history `xi` (m, updated) and time step `dt` (s).
     ///
-    /// Fn = max(0, kn δ^{3/2} + γn vn) with vn = v_rel·n (approach rate), along −n on a.
+    /// Fn = max(0, kn δ^{3/2} + γn vn) with vn = v_rel·n (approach rate), along −n on a
+    /// (without the max for [`DampingModel::ViscoelasticTensile`]).
     #[inline(always)]
     pub fn force(
         &self,
@@ -151,11 +163,15 @@ impl ContactLaw {
     ) -> ContactOut {
         let vn = v_rel[0] * n[0] + v_rel[1] * n[1] + v_rel[2] * n[2];
         let (no, f_n) = match (self.normal, self.damping) {
-            (NormalModel::Hertz, DampingModel::Viscoelastic) => {
+            (NormalModel::Hertz, damping) => {
                 let no = normal::hertz::hertz(pc, delta);
                 // γn = damp √(Sn m*) with Sn = 2 Y* √(R* δ): = gn_coef · δ^{1/4}.
                 let g = pc.gn_coef * no.quarter_delta;
-                (no, (no.f_elastic + g * vn).max(0.0))
+                let f = no.f_elastic + g * vn;
+                match damping {
+                    DampingModel::Viscoelastic => (no, f.max(0.0)),
+                    DampingModel::ViscoelasticTensile => (no, f),
+                }
             }
         };
         let vt = [
@@ -163,12 +179,21 @@ impl ContactLaw {
             v_rel[1] - vn * n[1],
             v_rel[2] - vn * n[2],
         ];
+        let s_t = pc.st_coef * no.sqrt_delta;
+        // γt = damp √(St m*) = gt_coef · δ^{1/4}.
+        let g_t = pc.gt_coef * no.quarter_delta;
+        let input = tangential::mindlin::TangentialIn {
+            n,
+            vt,
+            s_t,
+            gamma_t: g_t,
+            f_max: pc.mu * f_n.abs(),
+            dt,
+        };
         let f_t = match self.tangential {
-            TangentialModel::Mindlin => {
-                let s_t = pc.st_coef * no.sqrt_delta;
-                // γt = damp √(St m*) = gt_coef · δ^{1/4}.
-                let g_t = pc.gt_coef * no.quarter_delta;
-                tangential::mindlin::mindlin(xi, n, vt, s_t, g_t, pc.mu * f_n, dt).f_t
+            TangentialModel::Mindlin => tangential::mindlin::mindlin(xi, &input).f_t,
+            TangentialModel::MindlinLiggghts => {
+                tangential::mindlin::mindlin_liggghts(xi, &input).f_t
             }
         };
         ContactOut {

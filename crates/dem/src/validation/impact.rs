@@ -58,8 +58,22 @@ pub fn probe_config(n: usize, material: Material) -> SimConfig {
 /// (m/s; for two beads, their relative speed). The wall is the fixed wall y = −Ly/2;
 /// `v_t` is along x.
 pub fn impact(material: &Material, wall: bool, v_n: f64, v_t: f64) -> Result<ImpactResult, String> {
+    impact_at(material, wall, v_n, v_t, None)
+}
+
+/// [`impact`] with a fixed time step `dt` (s) instead of the automatic one (`None`).
+pub fn impact_at(
+    material: &Material,
+    wall: bool,
+    v_n: f64,
+    v_t: f64,
+    dt: Option<f64>,
+) -> Result<ImpactResult, String> {
     let n = if wall { 1 } else { 2 };
-    let cfg = probe_config(n, material.clone());
+    let mut cfg = probe_config(n, material.clone());
+    if let Some(dt) = dt {
+        cfg.dt = crate::config::DtChoice::Fixed(dt);
+    }
     let setup = cfg.validate().map_err(|e| e.to_string())?;
     let dt = setup.dt();
     let r = material.radius();

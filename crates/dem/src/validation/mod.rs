@@ -6,6 +6,7 @@ use serde::Serialize;
 
 pub mod gas;
 pub mod impact;
+pub mod sticking;
 pub mod structure;
 
 /// How a measured value is compared with theory.
@@ -93,6 +94,7 @@ pub fn suites() -> Vec<Suite> {
     vec![
         ("head-on impacts", impact::head_on_checks),
         ("oblique impacts", impact::oblique_checks),
+        ("oblique sticking", sticking::sticking_checks),
         ("newton", structure::newton_checks),
         ("neighbours", structure::neighbour_checks),
         ("pistons", structure::piston_checks),
