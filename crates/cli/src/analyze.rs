@@ -223,7 +223,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             acc.frames()
         ))
     })?;
-    print_summary(&args, &criteria, last.dump.len());
+    // The files first, then the summary: a reader that closes stdout early (`| head`) ends
+    // the process at the summary, after its files are written.
     if let Some(path) = &args.per_particle {
         write_per_particle(path, &last, args.caged_threshold)?;
     }
@@ -242,6 +243,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         text.push('\n');
         write_atomically(path, text.as_bytes())?;
     }
+    print_summary(&args, &criteria, last.dump.len());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -401,7 +403,7 @@ fn write_per_particle(path: &Path, last: &Last, threshold: f64) -> anyhow::Resul
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`: a reader never
 /// sees a half-written file.
-fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),

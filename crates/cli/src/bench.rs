@@ -142,9 +142,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let rate = n as f64 * steps as f64 / wall;
         let load = format!("{before} -> {}", load_average());
         if let Some(path) = &args.save_state {
-            let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-            granclust_dem::write_state(&world, &mut f)?;
-            std::io::Write::flush(&mut f)?;
+            // Written whole, then renamed into place: never a half-written state file.
+            let mut bytes = Vec::new();
+            granclust_dem::write_state(&world, &mut bytes)?;
+            crate::analyze::write_atomically(path, &bytes)?;
         }
         let from = args
             .state

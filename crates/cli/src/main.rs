@@ -123,6 +123,20 @@ fn cpu_supported() -> bool {
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    // The commands whose output is the product end quietly, as Unix tools do, when their
+    // reader closes the pipe (`granclust predict --json | head`): Rust ignores SIGPIPE, so
+    // the next `println!` would panic. The commands that run simulations or write files keep
+    // that, so that a closed pipe does not kill their work half-way.
+    let only_prints = match &cli.command {
+        Command::Validate(_) | Command::Bench(_) | Command::Analyze(_) | Command::Predict(_) => {
+            true
+        }
+        Command::Sweep(args) => args.only_prints(),
+        _ => false,
+    };
+    if only_prints {
+        sigpipe::reset();
+    }
     match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Validate(args) => validate::run(args),

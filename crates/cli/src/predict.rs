@@ -12,8 +12,14 @@ use crate::study::ml_error;
 
 /// The environment variable naming a bundle folder.
 pub const MODELS_ENV: &str = "GRANCLUST_MODELS";
-/// The bundle shipped with the repository.
-pub const SHIPPED_MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/models");
+/// How `predict` names the shipped bundle compiled into the binary (`build.rs`: the
+/// repository's `data/models` when the binary was built).
+pub const BUILT_IN_LABEL: &str = "(built in: data/models)";
+
+/// The shipped bundle compiled in (`build.rs`).
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/shipped_models.rs"));
+}
 
 /// Predict from a saved model bundle.
 #[derive(clap::Args, Debug)]
@@ -30,7 +36,8 @@ pub struct Args {
     /// CSV of points (columns n_particles, amplitude_mm, phase_shift_pi) instead of one point.
     #[arg(long, conflicts_with_all = ["particles", "amplitude_mm", "phase_pi"])]
     pub grid: Option<PathBuf>,
-    /// Bundle folder. Default: $GRANCLUST_MODELS, else the repository's data/models.
+    /// Bundle folder. Default: $GRANCLUST_MODELS, else the shipped bundle (the repository's
+    /// data/models, compiled into the binary).
     #[arg(long)]
     pub models: Option<PathBuf>,
     /// Use this model (a regressor and/or classifier id) instead of the best ones.
@@ -48,14 +55,13 @@ fn locate(flag: Option<PathBuf>) -> anyhow::Result<Bundle> {
     if let Some(dir) = std::env::var_os(MODELS_ENV) {
         return Bundle::open(PathBuf::from(dir)).map_err(ml_error);
     }
-    let shipped = PathBuf::from(SHIPPED_MODELS);
-    if shipped.join(granclust_ml::bundle::MANIFEST).is_file() {
-        return Bundle::open(&shipped).map_err(ml_error);
+    // The shipped bundle, compiled in: an installed binary answers wherever its clone is.
+    if !embedded::SHIPPED_FILES.is_empty() {
+        return Bundle::from_files(BUILT_IN_LABEL, embedded::SHIPPED_FILES).map_err(ml_error);
     }
     Err(bad_input(format!(
-        "no model bundle: none given with --models, ${MODELS_ENV} is not set, and the repository has none at {}; \
-         make one with `granclust study --dataset FILE.csv --out DIR`, then pass `--models DIR`",
-        shipped.display()
+        "no model bundle: none given with --models, ${MODELS_ENV} is not set, and this binary was built without \
+         the repository's data/models; make one with `granclust study --dataset FILE.csv --out DIR`, then pass `--models DIR`"
     )))
 }
 

@@ -68,6 +68,17 @@ impl SlurmArgs {
     }
 }
 
+impl Args {
+    /// Whether the subcommand only prints (status, compare, slurm): a reader that closes
+    /// the pipe early (`| head`) may end it (`main`'s SIGPIPE).
+    pub fn only_prints(&self) -> bool {
+        matches!(
+            self.command,
+            Command::Status { .. } | Command::Compare { .. } | Command::Slurm { .. }
+        )
+    }
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Write the plan of a grid (every point with its index, seed and config) into DIR.

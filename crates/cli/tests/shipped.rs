@@ -122,3 +122,74 @@ fn predict_warns_exactly_where_a_criterions_regressor_and_classifier_disagree() 
         }
     }
 }
+
+#[test]
+fn the_compiled_in_bundle_answers_as_the_repository_s_data_models_does() {
+    // An installed binary answers without its clone: run it from an empty folder, with no
+    // bundle named, and compare with the repository's bundle named explicitly.
+    let dir = tempfile::tempdir().unwrap();
+    let points = [
+        "--particles",
+        "5000",
+        "--amplitude-mm",
+        "4.5",
+        "--phase-pi",
+        "0.8",
+        "--json",
+    ];
+    let built_in = crate::succeed(
+        granclust()
+            .env_remove("GRANCLUST_MODELS")
+            .current_dir(dir.path())
+            .arg("predict")
+            .args(points),
+    );
+    let named = crate::succeed(
+        granclust()
+            .arg("predict")
+            .args(points)
+            .arg("--models")
+            .arg(repo().join("data/models")),
+    );
+    assert!(!built_in.stdout.is_empty());
+    assert_eq!(
+        String::from_utf8_lossy(&built_in.stdout),
+        String::from_utf8_lossy(&named.stdout)
+    );
+}
+
+#[test]
+fn predict_ends_quietly_when_its_reader_closes_the_pipe() {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    // Enough points that the output outgrows the pipe's buffer (64 kB) many times.
+    let dir = tempfile::tempdir().unwrap();
+    let grid = dir.path().join("points.csv");
+    let mut csv = String::from("n_particles,amplitude_mm,phase_shift_pi\n");
+    for i in 0..3000 {
+        csv.push_str(&format!(
+            "{},{},{}\n",
+            1834 + i,
+            2.0 + (i % 30) as f64 * 0.1,
+            1.0
+        ));
+    }
+    std::fs::write(&grid, csv).unwrap();
+    let mut child = granclust()
+        .env_remove("GRANCLUST_MODELS")
+        .arg("predict")
+        .arg("--grid")
+        .arg(&grid)
+        .arg("--json")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut head = [0u8; 100];
+    child.stdout.take().unwrap().read_exact(&mut head).unwrap();
+    // The read end is dropped here, as `| head -c 100` does.
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.signal(), Some(13), "{:?}: {stderr}", out.status);
+}

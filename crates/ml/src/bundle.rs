@@ -275,11 +275,18 @@ pub fn save(
 /// An opened bundle (manifest read; models loaded on demand).
 #[derive(Debug, Clone)]
 pub struct Bundle {
-    /// The folder holding `manifest.json`.
+    /// The folder holding `manifest.json` (for a bundle held in memory, the label it was
+    /// given, which errors and reports name).
     pub dir: PathBuf,
     /// The manifest.
     pub manifest: Manifest,
+    /// The bundle's files when it is held in memory ([`Bundle::from_files`]).
+    files: Option<BundleFiles>,
 }
+
+/// A bundle's files held in memory, (file name, content), such as the shipped bundle
+/// compiled into the `granclust` binary.
+pub type BundleFiles = &'static [(&'static str, &'static [u8])];
 
 /// One point's answer for one criterion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -416,7 +423,39 @@ impl Bundle {
         };
         let path = dir.join(MANIFEST);
         let text = std::fs::read_to_string(&path).map_err(|e| MlError::io(&path, e))?;
-        let head: serde_json::Value = serde_json::from_str(&text).map_err(|e| MlError::Bundle {
+        let manifest = Self::manifest(&path, &text)?;
+        Ok(Bundle {
+            dir,
+            manifest,
+            files: None,
+        })
+    }
+
+    /// A bundle from files held in memory (`manifest.json` and the model files it names),
+    /// labelled `label` in errors and reports; checked as [`Bundle::open`] checks a folder.
+    pub fn from_files(label: impl Into<PathBuf>, files: BundleFiles) -> Result<Bundle, MlError> {
+        let dir = label.into();
+        let path = dir.join(MANIFEST);
+        let text = files
+            .iter()
+            .find(|(name, _)| *name == MANIFEST)
+            .map(|(_, bytes)| String::from_utf8_lossy(bytes))
+            .ok_or_else(|| MlError::Bundle {
+                path: path.clone(),
+                message: format!("no {MANIFEST} among the bundle's files"),
+            })?;
+        let manifest = Self::manifest(&path, &text)?;
+        Ok(Bundle {
+            dir,
+            manifest,
+            files: Some(files),
+        })
+    }
+
+    /// The manifest in `text` (read from `path`), its format and version checked.
+    fn manifest(path: &Path, text: &str) -> Result<Manifest, MlError> {
+        let path = path.to_path_buf();
+        let head: serde_json::Value = serde_json::from_str(text).map_err(|e| MlError::Bundle {
             path: path.clone(),
             message: format!("not JSON: {e}"),
         })?;
@@ -429,16 +468,28 @@ impl Bundle {
                 ),
             });
         }
-        let manifest: Manifest = serde_json::from_value(head).map_err(|e| MlError::Bundle {
-            path: path.clone(),
+        serde_json::from_value(head).map_err(|e| MlError::Bundle {
+            path,
             message: format!("bad manifest: {e}"),
-        })?;
-        Ok(Bundle { dir, manifest })
+        })
     }
 
     fn read<T: serde::de::DeserializeOwned>(&self, file: &str) -> Result<T, MlError> {
         let path = self.dir.join(file);
-        let text = std::fs::read(&path).map_err(|e| MlError::io(&path, e))?;
+        // A file held in memory is parsed where it lies (no copy).
+        let text: std::borrow::Cow<[u8]> = match self.files {
+            None => std::fs::read(&path)
+                .map_err(|e| MlError::io(&path, e))?
+                .into(),
+            Some(files) => files
+                .iter()
+                .find(|(name, _)| *name == file)
+                .map(|(_, bytes)| (*bytes).into())
+                .ok_or_else(|| MlError::Bundle {
+                    path: path.clone(),
+                    message: "not among the bundle's files".to_string(),
+                })?,
+        };
         serde_json::from_slice(&text).map_err(|e| MlError::Bundle {
             path,
             message: format!("bad model file: {e}"),

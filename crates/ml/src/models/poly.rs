@@ -50,7 +50,11 @@ pub fn expand(z: &[f64; 3]) -> [f64; POLY2_TERMS] {
 }
 
 /// Least-squares solution of `a x ≈ b` (a: rows × cols, row-major, rows ≥ cols) by Householder QR.
-/// Errors when the design is rank deficient.
+/// A column that is zero once the earlier columns are projected out (a constant input, such as
+/// θ in a slice at fixed phase, makes every term with it zero after standardisation) gets the
+/// coefficient 0 and no reflection: for a column of zeros that is the minimum-norm solution
+/// scikit-learn's `lstsq` gives. With no such column the arithmetic is that of plain QR.
+/// Errors when fewer rows than coefficients are given or no column is left.
 pub fn lstsq(a: &[f64], rows: usize, cols: usize, b: &[f64]) -> Result<Vec<f64>, String> {
     if rows < cols {
         return Err(format!("{rows} rows for {cols} coefficients"));
@@ -58,35 +62,44 @@ pub fn lstsq(a: &[f64], rows: usize, cols: usize, b: &[f64]) -> Result<Vec<f64>,
     let mut a = a.to_vec();
     let mut b = b.to_vec();
     let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
+    // The pivot row of each column that is kept; `r` the next pivot row.
+    let mut pivot: Vec<Option<usize>> = vec![None; cols];
+    let mut r = 0usize;
     for k in 0..cols {
-        let norm = (k..rows)
+        let norm = (r..rows)
             .map(|i| a[i * cols + k].powi(2))
             .sum::<f64>()
             .sqrt();
         if norm <= 1e-12 * scale {
-            return Err(format!("rank-deficient design (column {k})"));
+            continue;
         }
-        let alpha = if a[k * cols + k] > 0.0 { -norm } else { norm };
-        let mut v: Vec<f64> = (k..rows).map(|i| a[i * cols + k]).collect();
+        let alpha = if a[r * cols + k] > 0.0 { -norm } else { norm };
+        let mut v: Vec<f64> = (r..rows).map(|i| a[i * cols + k]).collect();
         v[0] -= alpha;
         let vnorm2: f64 = v.iter().map(|x| x * x).sum();
         for j in k..cols {
-            let dot: f64 = (k..rows).map(|i| v[i - k] * a[i * cols + j]).sum();
+            let dot: f64 = (r..rows).map(|i| v[i - r] * a[i * cols + j]).sum();
             let f = 2.0 * dot / vnorm2;
-            for i in k..rows {
-                a[i * cols + j] -= f * v[i - k];
+            for i in r..rows {
+                a[i * cols + j] -= f * v[i - r];
             }
         }
-        let dot: f64 = (k..rows).map(|i| v[i - k] * b[i]).sum();
+        let dot: f64 = (r..rows).map(|i| v[i - r] * b[i]).sum();
         let f = 2.0 * dot / vnorm2;
-        for i in k..rows {
-            b[i] -= f * v[i - k];
+        for i in r..rows {
+            b[i] -= f * v[i - r];
         }
+        pivot[k] = Some(r);
+        r += 1;
+    }
+    if r == 0 {
+        return Err("rank-deficient design (every column is zero)".to_string());
     }
     let mut x = vec![0.0; cols];
     for k in (0..cols).rev() {
-        let s: f64 = ((k + 1)..cols).map(|j| a[k * cols + j] * x[j]).sum();
-        x[k] = (b[k] - s) / a[k * cols + k];
+        let Some(rk) = pivot[k] else { continue };
+        let s: f64 = ((k + 1)..cols).map(|j| a[rk * cols + j] * x[j]).sum();
+        x[k] = (b[rk] - s) / a[rk * cols + k];
     }
     Ok(x)
 }
@@ -268,5 +281,29 @@ mod tests {
         for r in &x {
             assert!((full.predict_one(r) - f(r)).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn a_constant_input_gets_zero_coefficients_and_the_other_terms_still_fit() {
+        // A slice at fixed θ (the 30 Hz exploration): every term with θ is zero after
+        // standardisation, which plain QR rejects as rank deficient.
+        let x: Vec<[f64; 3]> = (0..30)
+            .map(|i| {
+                let t = i as f64;
+                [1834.0 + 100.0 * t, 2.0 + (t * 0.37) % 3.0, 1.0]
+            })
+            .collect();
+        let f = |r: &[f64; 3]| 0.1 - 2e-5 * r[0] + 3e-9 * r[0] * r[0] + 0.02 * r[0] * r[1] * 1e-3;
+        let y: Vec<f64> = x.iter().map(f).collect();
+        let p = Poly2::fit(&x, &y).unwrap();
+        for r in &x {
+            assert!((p.predict_one(r) - f(r)).abs() < 1e-12);
+        }
+        // The terms z_θ, z_N z_θ, z_A z_θ, z_θ² (indices 3, 6, 8, 9 of `expand`).
+        for k in [3, 6, 8, 9] {
+            assert_eq!(p.coef[k], 0.0, "term {k}");
+        }
+        // A design with no column left is still an error.
+        assert!(lstsq(&[0.0; 6], 3, 2, &[1.0, 2.0, 3.0]).is_err());
     }
 }
