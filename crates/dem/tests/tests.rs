@@ -2,5 +2,6 @@
 //! Each module asserts the checks of `granclust_dem::validation` against theory.
 
 mod bad_input;
+mod piston_reach;
 mod state_views;
 mod validation_suite;

@@ -66,7 +66,7 @@ impl ForceCtx<'_> {
             &self.half[range.clone()],
             &self.x_ref[range.clone()],
         );
-        let near_fixed = &self.near_fixed[range.clone()];
+        let near_walls = &self.near_walls[range.clone()];
         let in_contact = &self.in_contact[range];
         assert!(b.wall_hist.len() == n && b.half_next.len() == n && b.pos3_next.len() == n);
         assert!(
@@ -145,15 +145,31 @@ impl ForceCtx<'_> {
         // of every bead (bit 0 of `busy`: contact, bit 1: near a wall) and pass B have
         // none (callgrind: 4.1 % fewer instructions in the gas and 3.5 % in the clustered
         // state than with the calls inside the test loop).
-        let mut busy: Vec<(u32, u8)> = Vec::new();
+        //
+        // The test first gathers the beads that may be busy (a touching pair, a wall
+        // flagged at the list build, a wall contact at the last step) from bytes alone and
+        // without a branch (each bead's index is written, the count advances by the test),
+        // then tests their distances: most beads of a cluster are far from every wall, and
+        // reading their positions for the test cost more than the bytes (5–7 % of a
+        // clustered step on 1 thread, bit-identical).
+        let mut maybe = vec![0u32; n];
+        let mut count = 0usize;
         for l in 0..n {
+            maybe[count] = l as u32;
+            let flags =
+                near_walls[l] | b.wall_touch[l] | u8::from(in_contact[l].load(Ordering::Relaxed));
+            count += usize::from(flags != 0);
+        }
+        let mut busy: Vec<(u32, u8)> = Vec::with_capacity(count);
+        for &l in &maybe[..count] {
+            let l = l as usize;
             let p = pos3[l];
-            // Most beads are far from every wall: one branch (non-short-circuit `|`)
-            // before the six.
-            // The fixed walls only for the beads flagged at the list build.
-            let near_piston = (p[0] - centre[0]).abs() > reach[0];
+            // Most of them are far from every wall: one branch (non-short-circuit `|`)
+            // before the six. A bead without bit 1 is far from the pistons at any phase,
+            // one without bit 0 from the fixed walls.
+            let near_piston = near_walls[l] & 2 != 0 && (p[0] - centre[0]).abs() > reach[0];
             let near_wall = near_piston
-                || (near_fixed[l] != 0
+                || (near_walls[l] & 1 != 0
                     && (((p[1] - centre[1]).abs() > reach[1])
                         | ((p[2] - centre[2]).abs() > reach[2])));
             let contact = in_contact[l].load(Ordering::Relaxed);

@@ -79,12 +79,19 @@ impl World {
         // A margin far above the rounding of the distances and of the displacement test.
         let reach = self.k.r + self.k.skin * (1.0 + 1e-9) + 1e-12;
         let walls = self.wall_state(self.time()).pos;
-        for (flag, p) in self.near_fixed.iter_mut().zip(&self.pos3) {
-            let far = p[1] - walls[2] > reach
+        // The pistons' innermost positions over a period, and a reach that adds to it a
+        // thousandth of R: more than the margin of the bead pass's exact test (R·10⁻⁹) and
+        // the rounding of its centre and half-width, so that a bead without bit 1 fails
+        // that test whatever the phase.
+        let (lo_max, hi_min) = self.piston_band();
+        let reach_piston = reach + 1e-3 * self.k.r;
+        for (flag, p) in self.near_walls.iter_mut().zip(&self.pos3) {
+            let far_fixed = p[1] - walls[2] > reach
                 && walls[3] - p[1] > reach
                 && p[2] - walls[4] > reach
                 && walls[5] - p[2] > reach;
-            *flag = u8::from(!far);
+            let far_pistons = p[0] - lo_max > reach_piston && hi_min - p[0] > reach_piston;
+            *flag = u8::from(!far_fixed) | (u8::from(!far_pistons) << 1);
         }
         // Blocks balanced on beads + list entries.
         let n = self.len();

@@ -35,7 +35,7 @@ macro_rules! force_ctx {
             pos3: &$w.pos3,
             half: &$w.half,
             x_ref: &$w.x_ref,
-            near_fixed: &$w.near_fixed,
+            near_walls: &$w.near_walls,
             start: &$w.list.start,
             upper: &$w.list.upper,
             pair: &$w.list.pair,
@@ -133,10 +133,12 @@ pub struct World {
     list: VerletList,
     grid: CellGrid,
     x_ref: Vec<[f64; 3]>,
-    /// 1 when bead i may touch a fixed wall (y or z) before the next list build: it was
-    /// within R + skin of one at the last build (a bead moves less than the skin between
-    /// builds), 0 otherwise.
-    near_fixed: Vec<u8>,
+    /// Which walls bead i may touch before the next list build (a bead moves less than
+    /// the skin between builds): bit 0, a fixed wall (y or z): it was within R + skin of
+    /// one at the last build; bit 1, a piston: it was within R + skin of the band that
+    /// the piston sweeps over a period. A bead with neither bit, no touching pair and no
+    /// wall contact at the last step is free: the bead pass tests no distance for it.
+    near_walls: Vec<u8>,
     blocks: Vec<usize>,
     /// The pairs that the pair pass tests, [`VerletList::checked_bounds`] of `checked`:
     /// block b's are `up_blocks[2b]..up_blocks[2b + 1]`.
@@ -215,7 +217,7 @@ struct ForceCtx<'a> {
     pos3: &'a [[f64; 3]],
     half: &'a [[f64; 6]],
     x_ref: &'a [[f64; 3]],
-    near_fixed: &'a [u8],
+    near_walls: &'a [u8],
     start: &'a [u32],
     upper: &'a [u32],
     pair: &'a [u32],

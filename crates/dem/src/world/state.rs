@@ -141,7 +141,7 @@ impl World {
             list: VerletList::default(),
             grid,
             x_ref: vec![[0.0; 3]; n],
-            near_fixed: vec![1; n],
+            near_walls: vec![3; n],
             blocks: Vec::new(),
             up_blocks: Vec::new(),
             checked: usize::MAX,
@@ -175,6 +175,17 @@ impl World {
             v_lo: vl,
             v_hi: vr,
         }
+    }
+
+    /// The innermost positions of the two pistons over a period (x_left's largest,
+    /// x_right's smallest) (m): the walls of `wall_state` never come nearer the centre.
+    pub(super) fn piston_band(&self) -> (f64, f64) {
+        let c = self.setup.config();
+        let reach = match c.piston_motion {
+            crate::config::PistonMotion::Fixed => 0.0,
+            crate::config::PistonMotion::Sinusoidal => c.amplitude.abs(),
+        };
+        (-0.5 * c.cell.lx + reach, 0.5 * c.cell.lx - reach)
     }
 
     /// Copies x(t) from `pos3` and v(t) from `vel_store` into the public arrays, in
