@@ -183,9 +183,16 @@ def test_ctrl_c_stops_a_simulation_with_keyboard_interrupt():
     import signal
     import threading
 
+    # Python keeps SIGINT ignored when it starts with SIGINT ignored (a job started in the
+    # background by a non-interactive shell, `cmd &`): Ctrl-C's handler is set here, so that
+    # the test does not depend on how the suite was started.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
-    with pytest.raises(KeyboardInterrupt, match="simulation stopped after"):
-        # The full 120-period protocol: minutes if not stopped.
-        granclust.simulate(1000, 3, 1, max_overlap=0.25)
-    timer.join()
+    try:
+        with pytest.raises(KeyboardInterrupt, match="simulation stopped after"):
+            # The full 120-period protocol: 15-30 s on 2 cores if not stopped.
+            granclust.simulate(1000, 3, 1, max_overlap=0.25)
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
