@@ -145,6 +145,9 @@ def export(root, out):
 
 
 def main():
+    if len(sys.argv) > 1 and sys.argv[1] in ("-h", "--help"):
+        print(__doc__.strip())
+        return
     if len(sys.argv) == 4 and sys.argv[1] == "--export":
         return export(sys.argv[2], sys.argv[3])
     if len(sys.argv) > 2 and sys.argv[1] == "--sets":
@@ -152,6 +155,10 @@ def main():
     if len(sys.argv) < 2:
         sys.exit("usage: compare_table.py DIR [N:A_MM:THETA_PI ...]")
     root = sys.argv[1]
+    if not os.path.isdir(root):
+        print(f"compare_table.py: DIR = '{root}' is not a folder: give the --dir of "
+              "scripts/compare-liggghts.sh (or --sets / --export; --help)", file=sys.stderr)
+        sys.exit(2)
     if len(sys.argv) > 2:
         tags = []
         for p in sys.argv[2:]:
