@@ -8,7 +8,7 @@
 
 DIR holds granclust/<point>/points/*.json (sweep point files) and liggghts/<point>/seed*.json
 (`granclust analyze --out` records). Writes DIR/summary.json and DIR/table.md and prints the
-table. Without points, every point folder found in DIR is tabulated.
+table. Without points, every point folder found in DIR is tabulated, in name order.
 
 With --sets (the cause tests): each FOLDER is one point of one code, a granclust sweep folder
 (points/*.json) or a LIGGGHTS point folder (seed*.json); each set is printed with its mean ± SD
@@ -76,14 +76,23 @@ def state(q, m):
     return "cluster" if m > PHI_CAGED_THRESHOLD else "gas"
 
 
+def runs_in(folder, code):
+    """The finished runs of `code` in one point's folder: a granclust sweep folder
+    (points/*.json) or a LIGGGHTS point folder (seed*.json)."""
+    if code == "granclust":
+        files = [f for f in sorted(glob.glob(f"{folder}/points/*.json"))
+                 if not f.endswith(".error.json")]
+    else:
+        files = sorted(glob.glob(f"{folder}/seed*.json"))
+    return [load(f, code) for f in files]
+
+
 def load_folder(folder):
     """The runs of one point of one code: a sweep folder or a LIGGGHTS point folder."""
-    g = [f for f in sorted(glob.glob(f"{folder}/points/*.json")) if not f.endswith(".error.json")]
-    if g:
-        return "granclust", [load(f, "granclust") for f in g]
-    lg = sorted(glob.glob(f"{folder}/seed*.json"))
-    if lg:
-        return "liggghts", [load(f, "liggghts") for f in lg]
+    for code in ("granclust", "liggghts"):
+        runs = runs_in(folder, code)
+        if runs:
+            return code, runs
     sys.exit(f"compare_table: {folder}: no runs (points/*.json or seed*.json)")
 
 
@@ -172,11 +181,7 @@ def main():
             "δmin Δ/SE | φcaged Δ/SE | slab Δ/SE | states (KS, caging) | verdict |")
     lines += [head, "|" + "---|" * 11]
     for tag in tags:
-        runs = {
-            "granclust": [load(f, "granclust") for f in sorted(
-                glob.glob(f"{root}/granclust/{tag}/points/*.json")) if not f.endswith(".error.json")],
-            "liggghts": [load(f, "liggghts") for f in sorted(glob.glob(f"{root}/liggghts/{tag}/seed*.json"))],
-        }
+        runs = {code: runs_in(f"{root}/{code}/{tag}", code) for code in ("granclust", "liggghts")}
         summ = {}
         for code, rs in runs.items():
             if rs:

@@ -10,7 +10,6 @@
 //! period boundary in the period it belongs to.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -402,25 +401,10 @@ fn write_per_particle(path: &Path, last: &Last, threshold: f64) -> anyhow::Resul
 }
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`: a reader never
-/// sees a half-written file.
+/// sees a half-written file (the sweep's writer, [`granclust_dataset::store::write_atomic`]),
+/// with an error that says what to check.
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
+    granclust_dataset::store::write_atomic(path, bytes, true).map_err(|e| {
         bad_input(format!(
             "cannot write {}: {e} (does the folder exist and is it writable?)",
             path.display()
