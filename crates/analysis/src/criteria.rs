@@ -177,10 +177,72 @@ pub struct PeriodCriteria {
     /// min over the period's phases of δ(ψ), from that period's frames only (piston gap);
     /// `None` when no phase of the period held bead material.
     pub delta_min: Option<f64>,
+    /// Phase ψ (rad) of `delta_min` (the first on ties). Absent in records of versions
+    /// before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_min_phase: Option<f64>,
     /// Mean over the period's phases of the caged fraction (`None` off the caging periods).
     pub caged_mean: Option<f64>,
     /// Max over the period's phases of the caged fraction (`None` off the caging periods).
     pub caged_max: Option<f64>,
+    /// Phase ψ (rad) of `caged_max` (the first on ties). Absent in records of versions before
+    /// it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub caged_max_phase: Option<f64>,
+}
+
+/// The frame-wise estimators of a run: the extreme over every analysed frame, each frame on
+/// its own (docs/physics.md, "The two KS estimators"), where [`Criteria::delta_min`] and
+/// [`Criteria::phi_caged`] take the extreme over phases of per-phase averages. Both follow
+/// from the per-period series alone ([`frame_wise`]), so that they can be re-derived from
+/// the series of records written before they existed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrameWise {
+    /// min over every analysed frame of that frame's δ (piston gap); `None` without a frame
+    /// that held bead material.
+    pub delta_min: Option<f64>,
+    /// Analysed period of `delta_min` (the first on ties).
+    pub delta_min_period: Option<usize>,
+    /// Phase ψ (rad) of `delta_min`; `None` from series that did not record it.
+    pub delta_min_phase: Option<f64>,
+    /// max over every Voronoi-analysed frame of that frame's caged fraction; `None` without
+    /// a Voronoi frame.
+    pub phi_caged: Option<f64>,
+    /// Analysed period of `phi_caged` (the first on ties).
+    pub phi_caged_period: Option<usize>,
+    /// Phase ψ (rad) of `phi_caged`; `None` from series that did not record it.
+    pub phi_caged_phase: Option<f64>,
+}
+
+/// The frame-wise estimators from a run's per-period series: each period already holds the
+/// extreme over its own frames (one frame per phase), so the run's frame-wise extreme is the
+/// extreme over its periods. Ties keep the first period.
+pub fn frame_wise(series: &[PeriodCriteria]) -> FrameWise {
+    let mut out = FrameWise {
+        delta_min: None,
+        delta_min_period: None,
+        delta_min_phase: None,
+        phi_caged: None,
+        phi_caged_period: None,
+        phi_caged_phase: None,
+    };
+    for s in series {
+        if let Some(d) = s.delta_min
+            && out.delta_min.is_none_or(|best| d < best)
+        {
+            out.delta_min = Some(d);
+            out.delta_min_period = Some(s.period);
+            out.delta_min_phase = s.delta_min_phase;
+        }
+        if let Some(c) = s.caged_max
+            && out.phi_caged.is_none_or(|best| c > best)
+        {
+            out.phi_caged = Some(c);
+            out.phi_caged_period = Some(s.period);
+            out.phi_caged_phase = s.caged_max_phase;
+        }
+    }
+    out
 }
 
 /// The criteria of a run (SPEC §2). Phases ψ are in radians, `ψ_p = 2π p / phases`.
@@ -202,6 +264,13 @@ pub struct Criteria {
     pub state_ks: State,
     /// Caging state: cluster when `phi_caged > phi_caged_threshold`.
     pub state_caging: State,
+    /// The frame-wise estimators: the minimum of δ and the maximum caged fraction over every
+    /// analysed frame, each frame on its own ([`frame_wise`] of `series`).
+    pub frame_wise: FrameWise,
+    /// KS state of the frame-wise δmin: cluster when it is < 0.
+    pub state_ks_frame: State,
+    /// Caging state of the frame-wise φcaged: cluster when it is > `phi_caged_threshold`.
+    pub state_caging_frame: State,
     /// δ(ψ) per phase over the instantaneous piston gap.
     pub delta: Vec<f64>,
     /// δ(ψ) per phase over the fixed window.
@@ -250,7 +319,8 @@ struct PeriodSums {
     period: usize,
     profile: Vec<f64>,
     seen: Vec<bool>,
-    caged: Vec<f64>,
+    /// (phase, caged fraction) of each Voronoi frame of the period, in order.
+    caged: Vec<(usize, f64)>,
 }
 
 impl PeriodSums {
@@ -266,27 +336,40 @@ impl PeriodSums {
     /// The period's criteria (δ over the phases it saw; NaN margins, from a phase without
     /// material, are skipped).
     fn close(&self, slices: usize, alpha: f64) -> PeriodCriteria {
+        let phases = self.seen.len();
+        let angle = |p: usize| TAU * p as f64 / phases as f64;
+        // The first minimum over the phases seen (NaN margins skipped).
         let delta_min = self
             .seen
             .iter()
             .enumerate()
             .filter(|(_, seen)| **seen)
-            .map(|(p, _)| ks_delta(&self.profile[p * slices..(p + 1) * slices], alpha).delta)
-            .filter(|d| d.is_finite())
-            .reduce(f64::min);
+            .map(|(p, _)| {
+                (
+                    p,
+                    ks_delta(&self.profile[p * slices..(p + 1) * slices], alpha).delta,
+                )
+            })
+            .filter(|(_, d)| d.is_finite())
+            .reduce(|best, x| if x.1 < best.1 { x } else { best });
         let (caged_mean, caged_max) = if self.caged.is_empty() {
             (None, None)
         } else {
-            (
-                Some(self.caged.iter().sum::<f64>() / self.caged.len() as f64),
-                Some(self.caged.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
-            )
+            let values = || self.caged.iter().map(|(_, c)| *c);
+            let max = self
+                .caged
+                .iter()
+                .copied()
+                .reduce(|best, x| if x.1 > best.1 { x } else { best });
+            (Some(values().sum::<f64>() / self.caged.len() as f64), max)
         };
         PeriodCriteria {
             period: self.period,
-            delta_min,
+            delta_min: delta_min.map(|(_, d)| d),
+            delta_min_phase: delta_min.map(|(p, _)| angle(p)),
             caged_mean,
-            caged_max,
+            caged_max: caged_max.map(|(_, c)| c),
+            caged_max_phase: caged_max.map(|(p, _)| angle(p)),
         }
     }
 }
@@ -381,7 +464,7 @@ impl CriteriaAccumulator {
         );
         current.seen[phase] = true;
         if let Some(c) = caged {
-            current.caged.push(c);
+            current.caged.push((phase, c));
         }
         // Added into the run's sum directly too (not as the period's row), so that the
         // run's criteria keep the rounding of versions without the series.
@@ -457,6 +540,23 @@ impl CriteriaAccumulator {
         let (p_min, delta_min) = extreme(&delta, |a, b| a < b);
         let (p_fixed, delta_min_fixed) = extreme(&delta_fixed, |a, b| a < b);
         let (p_caged, phi_caged) = extreme(&caged_fraction, |a, b| a > b);
+        let series: Vec<PeriodCriteria> = self
+            .series
+            .iter()
+            .cloned()
+            .chain(self.current.iter().map(|c| c.close(k, self.cfg.alpha)))
+            .collect();
+        let frame_wise = frame_wise(&series);
+        let ks_state = |d: f64| {
+            if d < 0.0 { State::Cluster } else { State::Gas }
+        };
+        let caging_state = |c: f64| {
+            if c > self.cfg.phi_caged_threshold {
+                State::Cluster
+            } else {
+                State::Gas
+            }
+        };
         Ok(Criteria {
             delta_min,
             delta_min_phase: phase_angle(p_min),
@@ -464,28 +564,20 @@ impl CriteriaAccumulator {
             delta_min_fixed_phase: phase_angle(p_fixed),
             phi_caged,
             phi_caged_phase: phase_angle(p_caged),
-            state_ks: if delta_min < 0.0 {
-                State::Cluster
-            } else {
-                State::Gas
-            },
-            state_caging: if phi_caged > self.cfg.phi_caged_threshold {
-                State::Cluster
-            } else {
-                State::Gas
-            },
+            state_ks: ks_state(delta_min),
+            state_caging: caging_state(phi_caged),
+            // Every phase has a frame with material and a Voronoi frame (checked above), so
+            // both frame-wise extremes exist.
+            state_ks_frame: ks_state(frame_wise.delta_min.unwrap_or(f64::NAN)),
+            state_caging_frame: caging_state(frame_wise.phi_caged.unwrap_or(f64::NAN)),
+            frame_wise,
             delta,
             delta_fixed,
             caged_fraction,
             profile,
             frames: self.frames,
             voronoi_frames: self.voronoi_frames,
-            series: self
-                .series
-                .iter()
-                .cloned()
-                .chain(self.current.iter().map(|c| c.close(k, self.cfg.alpha)))
-                .collect(),
+            series,
         })
     }
 }

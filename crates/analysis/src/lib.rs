@@ -24,7 +24,8 @@ mod voronoi;
 
 pub use caging::{caged_fraction, is_caged, local_packing_fractions, sphere_volume};
 pub use criteria::{
-    Criteria, CriteriaAccumulator, CriteriaConfig, MAX_PHASES, MAX_SLICES, PeriodCriteria, State,
+    Criteria, CriteriaAccumulator, CriteriaConfig, FrameWise, MAX_PHASES, MAX_SLICES,
+    PeriodCriteria, State, frame_wise,
 };
 pub use error::AnalysisError;
 pub use frame::{Frame, Walls, frame_slot};

@@ -3,8 +3,8 @@
 use std::f64::consts::{PI, TAU};
 
 use granclust_analysis::{
-    AnalysisError, CriteriaAccumulator, CriteriaConfig, State, Walls, caged_fraction,
-    voronoi_volumes,
+    AnalysisError, CriteriaAccumulator, CriteriaConfig, State, Walls, caged_fraction, ks_delta,
+    packing_profile, voronoi_volumes,
 };
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -263,4 +263,61 @@ fn period_series_tracks_a_gas_turning_into_a_cluster_and_matches_single_period_r
     );
     // The run's δmin (all four periods averaged) lies above the cluster periods'.
     assert!(c.delta_min > d[2], "{} vs {d:?}", c.delta_min);
+}
+
+#[test]
+fn frame_wise_estimators_are_the_extremes_over_single_frames() {
+    // Three periods × 6 phases: gas, one frame of period 1 a slab, gas. The frame-wise δmin is
+    // the δ of that one frame's own profile (computed here without the accumulator), and the
+    // phase-averaged δmin, which averages the slab with two gas frames, lies above it.
+    let cfg = CriteriaConfig {
+        phases: 6,
+        caging_every: 1,
+        ..CriteriaConfig::default()
+    };
+    let mut acc = CriteriaAccumulator::new(cfg.clone()).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    let (mut best_delta, mut best_at) = (f64::INFINITY, (0, 0));
+    let (mut best_caged, mut caged_at) = (f64::NEG_INFINITY, (0, 0));
+    for period in 0..3 {
+        for phase in 0..cfg.phases {
+            let t = time(period, phase, cfg.phases);
+            let w = walls_at(t);
+            let mut beads = uniform_beads(1500, w, rng.random());
+            if (period, phase) == (1, 4) {
+                for x in beads.x.iter_mut() {
+                    *x = rng.random_range(-0.002..0.002);
+                }
+            }
+            let frame = beads.frame(t, w);
+            let d = ks_delta(
+                &packing_profile(&frame, w.x_lo, w.x_hi, cfg.slices),
+                cfg.alpha,
+            )
+            .delta;
+            if d < best_delta {
+                (best_delta, best_at) = (d, (period, phase));
+            }
+            let volumes = voronoi_volumes(&frame).unwrap();
+            let c = caged_fraction(&frame, &volumes, cfg.caged_threshold);
+            if c > best_caged {
+                (best_caged, caged_at) = (c, (period, phase));
+            }
+            acc.add_frame(period, phase, &frame).unwrap();
+        }
+    }
+    let c = acc.finish().unwrap();
+    let fw = c.frame_wise;
+    assert_eq!(best_at, (1, 4));
+    assert_eq!(fw.delta_min, Some(best_delta));
+    assert_eq!(fw.delta_min_period, Some(1));
+    assert_eq!(fw.delta_min_phase, Some(TAU * 4.0 / 6.0));
+    assert_eq!(fw.phi_caged, Some(best_caged));
+    assert_eq!(fw.phi_caged_period, Some(caged_at.0));
+    assert_eq!(fw.phi_caged_phase, Some(TAU * caged_at.1 as f64 / 6.0));
+    assert!(best_delta < 0.0 && c.state_ks_frame == State::Cluster);
+    assert!(c.delta_min > best_delta, "{} vs {best_delta}", c.delta_min);
+    assert!(c.phi_caged <= best_caged);
+    // The same estimators follow from the series alone (how older records are re-derived).
+    assert_eq!(granclust_analysis::frame_wise(&c.series), fw);
 }

@@ -19,7 +19,8 @@ pub struct Args {
     /// Output folder for results.md, results.json and models/ (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-    /// Criteria, comma separated: ks, caging (a dataset), y (a synthetic set).
+    /// Criteria, comma separated: ks, ks_frame, caging, caging_frame (a dataset; `_frame` =
+    /// the frame-wise estimator, docs/physics.md), y (a synthetic set).
     /// Default: every criterion the file carries.
     #[arg(long, value_delimiter = ',')]
     pub criteria: Vec<String>,
@@ -36,6 +37,11 @@ pub struct Args {
     /// KS on every row instead of the θ/π ∈ {0, .25, .5, .75, 1} subset of a 9-θ grid.
     #[arg(long)]
     pub all_rows: bool,
+    /// Train and test on the replica seeds too. By default a study counts one run per
+    /// (N, A, θ) point, as the reference study does (385 KS and 693 caging rows of the
+    /// shipped dataset); the replicas give the noise floor either way.
+    #[arg(long)]
+    pub with_replicas: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -89,6 +95,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         splits,
         seed: args.seed,
         all_rows: args.all_rows,
+        with_replicas: args.with_replicas,
     };
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()

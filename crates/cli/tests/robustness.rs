@@ -207,7 +207,7 @@ fn mutated_dataset_csvs_never_panic_the_table_or_the_protocol_reader() {
             tables += 1;
             for c in t.criteria() {
                 let _ = t.target(c);
-                let rows = t.rows_for(c, true);
+                let rows = t.rows_for(c, true, true);
                 let _ = t.domain(&rows);
             }
             let _ = t.coverage();

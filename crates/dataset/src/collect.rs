@@ -10,7 +10,7 @@ use crate::record::RunConfig;
 use crate::store::{self, SweepError};
 
 /// The dataset's columns, in order (SPEC §3).
-pub const COLUMNS: [&str; 20] = [
+pub const COLUMNS: [&str; 24] = [
     "n_particles",
     "amplitude_mm",
     "phase_shift_pi",
@@ -31,6 +31,10 @@ pub const COLUMNS: [&str; 20] = [
     "frames_per_period",
     "version",
     "wall_seconds",
+    "delta_min_frame",
+    "phi_caged_frame",
+    "label_ks_frame",
+    "label_caging_frame",
 ];
 
 /// One dataset row. Field order = [`COLUMNS`]. Criteria a run did not produce are empty.
@@ -76,6 +80,14 @@ pub struct DatasetRow {
     pub version: String,
     /// Wall-clock cost of the run (s).
     pub wall_seconds: f64,
+    /// Frame-wise δmin (the minimum of δ over every analysed frame; docs/physics.md).
+    pub delta_min_frame: Option<f64>,
+    /// Frame-wise φcaged (the maximum caged fraction over every Voronoi frame).
+    pub phi_caged_frame: Option<f64>,
+    /// 1 = cluster, 0 = gas (KS, frame-wise); empty without a frame-wise δmin.
+    pub label_ks_frame: Option<u8>,
+    /// 1 = cluster, 0 = gas (caging, frame-wise); empty without a frame-wise φcaged.
+    pub label_caging_frame: Option<u8>,
     /// [`RunConfig::physics_key`]: empty for SPEC §1's physics. Written as a last `physics`
     /// column only when some row has other physics, so that the SPEC §3 columns of a dataset
     /// of the reference physics stay as they are.
@@ -98,6 +110,12 @@ struct RecordColumns {
     dt: f64,
     version: String,
     wall_seconds: f64,
+    #[serde(default)]
+    delta_min_frame: Option<f64>,
+    #[serde(default)]
+    phi_caged_frame: Option<f64>,
+    #[serde(default)]
+    series: Vec<granclust_analysis::PeriodCriteria>,
 }
 
 /// 1 for "cluster", 0 for "gas".
@@ -114,6 +132,13 @@ fn label(state: &str, column: &str) -> Result<u8, String> {
 /// The dataset row of a run record.
 pub fn row_of_record(record: &serde_json::Value) -> Result<DatasetRow, String> {
     let r = RecordColumns::deserialize(record).map_err(|e| format!("not a run record ({e})"))?;
+    // Records written before the frame-wise estimators were stored carry them in their
+    // per-period series (each period's extreme over its own frames).
+    let derived = granclust_analysis::frame_wise(&r.series);
+    let delta_min_frame = r.delta_min_frame.or(derived.delta_min);
+    let phi_caged_frame = r.phi_caged_frame.or(derived.phi_caged);
+    let frame_label =
+        |v: Option<f64>, c: &granclust_criteria::Definition| v.map(|v| u8::from(c.is_cluster(v)));
     Ok(DatasetRow {
         n_particles: r.config.n_particles,
         amplitude_mm: r.config.amplitude_mm,
@@ -135,6 +160,10 @@ pub fn row_of_record(record: &serde_json::Value) -> Result<DatasetRow, String> {
         frames_per_period: r.config.frames_per_period,
         version: r.version,
         wall_seconds: r.wall_seconds,
+        label_ks_frame: frame_label(delta_min_frame, &granclust_criteria::KS_FRAME),
+        label_caging_frame: frame_label(phi_caged_frame, &granclust_criteria::CAGING_FRAME),
+        delta_min_frame,
+        phi_caged_frame,
         physics: r.config.physics_key(),
     })
 }
@@ -259,10 +288,46 @@ mod tests {
             frames_per_period: 1,
             version: "v".into(),
             wall_seconds: 1.0,
+            delta_min_frame: None,
+            phi_caged_frame: None,
+            label_ks_frame: None,
+            label_caging_frame: None,
             physics: String::new(),
         };
         w.serialize(&row).unwrap();
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
         assert_eq!(text.lines().next().unwrap(), COLUMNS.join(","));
+    }
+
+    #[test]
+    fn the_frame_wise_estimators_of_an_older_record_come_from_its_series() {
+        // A record without stored frame-wise values: δ per period −0.01 / +0.02 / −0.03
+        // (period 2 the frame-wise minimum), caged max 0.04 / 0.07 (period 0 caged only on
+        // even periods).
+        let record = serde_json::json!({"config": RunConfig::default(), "fill_fraction": 0.03,
+            "delta_min": 0.01, "delta_min_phase": 0.0, "delta_min_fixed": 0.02,
+            "phi_caged": 0.03, "phi_caged_phase": 0.0, "state_ks": "gas", "state_caging": "gas",
+            "dt": 5e-6, "version": "v", "wall_seconds": 1.0, "series": [
+                {"period": 0, "delta_min": -0.01, "caged_mean": 0.02, "caged_max": 0.04},
+                {"period": 1, "delta_min": 0.02, "caged_mean": null, "caged_max": null},
+                {"period": 2, "delta_min": -0.03, "caged_mean": 0.05, "caged_max": 0.07}]});
+        let row = row_of_record(&record).unwrap();
+        assert_eq!(row.delta_min_frame, Some(-0.03));
+        assert_eq!(row.phi_caged_frame, Some(0.07));
+        assert_eq!(
+            (row.label_ks_frame, row.label_caging_frame),
+            (Some(1), Some(1))
+        );
+        // The phase-averaged columns are the record's own.
+        assert_eq!((row.delta_min, row.label_ks), (Some(0.01), 0));
+        // A stored value wins over the series.
+        let mut stored = record.clone();
+        stored["delta_min_frame"] = serde_json::json!(-0.5);
+        assert_eq!(row_of_record(&stored).unwrap().delta_min_frame, Some(-0.5));
+        // No series, nothing stored: the cells stay empty.
+        let mut bare = record;
+        bare.as_object_mut().unwrap().remove("series");
+        let row = row_of_record(&bare).unwrap();
+        assert_eq!((row.delta_min_frame, row.label_ks_frame), (None, None));
     }
 }

@@ -215,6 +215,10 @@ mod tests {
             frames_per_period: 60,
             version: "v".into(),
             wall_seconds: 1.0,
+            delta_min_frame: None,
+            phi_caged_frame: None,
+            label_ks_frame: None,
+            label_caging_frame: None,
             physics: String::new(),
         }
     }

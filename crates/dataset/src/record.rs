@@ -198,6 +198,22 @@ pub struct RunRecord {
     pub phi_caged: f64,
     /// Phase ψ (rad) of φcaged.
     pub phi_caged_phase: f64,
+    /// Frame-wise δmin: the minimum of δ over every analysed frame, each frame's own profile
+    /// (`granclust_analysis::frame_wise`; docs/physics.md, "The two KS estimators"). Absent in
+    /// records of versions before it existed: [`RunRecord::frame_wise`] re-derives it from
+    /// `series`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_min_frame: Option<f64>,
+    /// Phase ψ (rad) of the frame-wise δmin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_min_frame_phase: Option<f64>,
+    /// Frame-wise φcaged: the maximum caged fraction over every Voronoi-analysed frame.
+    /// Absent in records of versions before it existed (re-derived from `series`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi_caged_frame: Option<f64>,
+    /// Phase ψ (rad) of the frame-wise φcaged.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi_caged_frame_phase: Option<f64>,
     /// "gas" or "cluster" under the KS criterion.
     pub state_ks: String,
     /// "gas" or "cluster" under the caging criterion.

@@ -23,6 +23,7 @@ fn study(c: &mut Bench) {
         splits: SplitKind::ALL.to_vec(),
         seed: 0,
         all_rows: false,
+        with_replicas: false,
     };
     let mut g = c.benchmark_group("study");
     g.sample_size(10);

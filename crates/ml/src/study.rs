@@ -25,6 +25,11 @@ pub struct StudyConfig {
     pub seed: u64,
     /// Use every row for KS instead of the θ/π ∈ {0, .25, .5, .75, 1} subset of a 9-θ grid.
     pub all_rows: bool,
+    /// Train and test on every run, replica seeds included, instead of one run per
+    /// (N, A, θ) point (the reference study's count). The noise floor uses the replicas
+    /// either way. Absent (false) in results written before it existed.
+    #[serde(default)]
+    pub with_replicas: bool,
 }
 
 /// Progress reporting (e.g. a progress bar); every method has a no-op default.
@@ -568,19 +573,16 @@ fn run_inner(
         if let Some(c) = criteria.iter_mut().find(|c| c.criterion == p.criterion) {
             c.splits.push(sr);
         } else {
-            let rows = table.rows_for(p.criterion, config.all_rows);
-            let subset = rows.len() < table.len();
+            let rows = table.rows_for(p.criterion, config.all_rows, config.with_replicas);
+            // The noise floor is the replicas' scatter, whatever rows are trained on.
+            let noise_rows = table.rows_for(p.criterion, config.all_rows, true);
             criteria.push(CriterionResult {
                 criterion: p.criterion,
                 target: p.criterion.target().into(),
                 rule: p.criterion.rule(),
                 rows_used: rows.len(),
-                rows_note: if subset {
-                    "θ/π ∈ {0, 0.25, 0.5, 0.75, 1} subset of the 9-θ grid (as in the reference study; --all-rows uses every row)".into()
-                } else {
-                    "all rows".into()
-                },
-                noise_floor: NoiseFloor::estimate(table, p.target, &rows),
+                rows_note: rows_note(table, &rows, &noise_rows, config.with_replicas),
+                noise_floor: NoiseFloor::estimate(table, p.target, &noise_rows),
                 splits: vec![sr],
             });
         }
@@ -612,10 +614,42 @@ pub fn run_study(
     let mut splits = Vec::new();
     for &c in &config.criteria {
         table.target(c)?;
-        let rows = table.rows_for(c, config.all_rows);
+        let rows = table.rows_for(c, config.all_rows, config.with_replicas);
         for &k in &config.splits {
             splits.push((c, Split::make(table, &rows, k, config.seed)?));
         }
     }
     run_inner(table, splits, config.clone(), progress, true)
+}
+
+/// How a criterion's rows were chosen, in words: the KS subset (if any) and the replicas.
+fn rows_note(
+    table: &Table,
+    rows: &[usize],
+    with_replicas_rows: &[usize],
+    with_replicas: bool,
+) -> String {
+    let mut parts = Vec::new();
+    if with_replicas_rows.len() < table.len() {
+        parts.push(
+            "θ/π ∈ {0, 0.25, 0.5, 0.75, 1} subset of the 9-θ grid (as in the reference study; --all-rows uses every row)"
+                .to_string(),
+        );
+    }
+    let extra = with_replicas_rows.len() - table.points(with_replicas_rows).len();
+    if with_replicas {
+        if extra > 0 {
+            parts.push(format!("replica seeds included ({extra} extra runs)"));
+        }
+    } else if extra > 0 {
+        parts.push(format!(
+            "one run per (N, A, θ) point, as the reference study counts ({} rows; the {extra} replica runs enter the noise floor only; --with-replicas trains on them too)",
+            rows.len()
+        ));
+    }
+    if parts.is_empty() {
+        "all rows".into()
+    } else {
+        parts.join("; ")
+    }
 }

@@ -2,7 +2,9 @@
 //!
 //! Two schemas are recognised by their header:
 //! - a granclust dataset (SPEC §3): `n_particles, amplitude_mm, phase_shift_pi, delta_min, phi_caged`
-//!   (+ optional `label_ks`, `label_caging`, checked against the targets; other columns are ignored);
+//!   (+ optional `label_ks`, `label_caging`, checked against the targets; + the frame-wise
+//!   `delta_min_frame`, `phi_caged_frame` with their labels where present, an empty cell
+//!   meaning "not measured"; other columns are ignored);
 //! - a synthetic reference set (`reference/ml/`): `N, A, theta, y` with θ in **radians**,
 //!   converted here to θ/π so that every model sees the same inputs whatever the schema.
 
@@ -122,12 +124,17 @@ impl Table {
             });
         }
         let idx: Vec<usize> = required.iter().map(|c| col(c).unwrap_or(0)).collect();
-        let labels: Vec<(Criterion, Option<usize>)> = match schema {
-            Schema::Dataset => vec![
-                (Criterion::Ks, col("label_ks")),
-                (Criterion::Caging, col("label_caging")),
-            ],
-            Schema::Synthetic => vec![(Criterion::Synthetic, None)],
+        // (criterion, its target column, its label column, whether an empty cell is allowed).
+        let labels: Vec<(Criterion, usize, Option<usize>, bool)> = match schema {
+            Schema::Dataset => Criterion::DATASET
+                .into_iter()
+                .filter_map(|c| {
+                    let target = col(c.target())?;
+                    let optional = !DATASET_REQUIRED.contains(&c.target());
+                    Some((c, target, c.label_column().and_then(col), optional))
+                })
+                .collect(),
+            Schema::Synthetic => vec![(Criterion::Synthetic, idx[3], None, false)],
         };
         let mut x = Vec::new();
         let mut targets: Vec<Vec<f64>> = vec![Vec::new(); labels.len()];
@@ -210,8 +217,13 @@ impl Table {
                 ));
             }
             x.push([n, a, phase_pi]);
-            for (k, (crit, label_col)) in labels.iter().enumerate() {
-                let t = cell(idx[3 + k])?;
+            for (k, (crit, target_col, label_col, optional)) in labels.iter().enumerate() {
+                if *optional && record.get(*target_col).unwrap_or("").is_empty() {
+                    // Not measured in this run (e.g. a record without its per-period series).
+                    targets[k].push(f64::NAN);
+                    continue;
+                }
+                let t = cell(*target_col)?;
                 if let Some(lc) = label_col {
                     let raw = record.get(*lc).unwrap_or("").to_ascii_lowercase();
                     let label = match raw.as_str() {
@@ -247,7 +259,13 @@ impl Table {
             hash: fnv1a64(bytes),
             schema,
             x,
-            targets: labels.into_iter().map(|(c, _)| c).zip(targets).collect(),
+            // An optional criterion no row measured is not in the table.
+            targets: labels
+                .into_iter()
+                .map(|(c, ..)| c)
+                .zip(targets)
+                .filter(|(_, t)| t.iter().any(|v| v.is_finite()))
+                .collect(),
         })
     }
 
@@ -291,18 +309,37 @@ impl Table {
             .all(|p| self.x.iter().any(|x| (x[2] - p).abs() < PHASE_MATCH_TOL))
     }
 
-    /// The rows a criterion's study uses: for KS, the θ/π ∈ {0, .25, .5, .75, 1} subset when the full
-    /// 9-θ grid is present (as in the reference study) unless `all_rows`; every row otherwise.
-    pub fn rows_for(&self, criterion: Criterion, all_rows: bool) -> Vec<usize> {
-        let subset = criterion == Criterion::Ks && !all_rows && self.has_full_phase_grid();
-        (0..self.len())
+    /// The rows a criterion's study uses: for KS (either estimator), the θ/π ∈ {0, .25, .5,
+    /// .75, 1} subset when the full 9-θ grid is present (as in the reference study) unless
+    /// `all_rows`; every row otherwise; of those, only rows where the criterion was measured,
+    /// and one run per (N, A, θ) point (the first in file order, which for a sweep is the grid
+    /// point's own run, the replicas following) unless `with_replicas`: the reference study
+    /// counts one run per grid point (385 KS and 693 caging rows).
+    pub fn rows_for(
+        &self,
+        criterion: Criterion,
+        all_rows: bool,
+        with_replicas: bool,
+    ) -> Vec<usize> {
+        let ks = matches!(criterion, Criterion::Ks | Criterion::KsFrame);
+        let subset = ks && !all_rows && self.has_full_phase_grid();
+        let target = self.target(criterion).ok();
+        let rows: Vec<usize> = (0..self.len())
+            .filter(|&i| target.is_none_or(|t| t[i].is_finite()))
             .filter(|&i| {
                 !subset
                     || KS_SUBSET_PHASES
                         .iter()
                         .any(|p| (self.x[i][2] - p).abs() < PHASE_MATCH_TOL)
             })
-            .collect()
+            .collect();
+        if with_replicas {
+            rows
+        } else {
+            let mut first: Vec<usize> = self.points(&rows).iter().map(|g| g[0]).collect();
+            first.sort_unstable();
+            first
+        }
     }
 
     /// Groups rows by parameter point (N, A, θ/π): replicated seeds of one point form one group.

@@ -60,6 +60,7 @@ fn a_split_leaving_a_class_empty_is_an_error() {
         splits: vec![SplitKind::Interpolation],
         seed: 0,
         all_rows: false,
+        with_replicas: false,
     };
     let e = run_study(&table, &config, &NoProgress).unwrap_err();
     assert!(matches!(e, MlError::EmptySplit { .. }), "{e}");

@@ -61,6 +61,7 @@ pub fn study_693() -> &'static StudyOutcome {
             splits: SplitKind::ALL.to_vec(),
             seed: 0,
             all_rows: false,
+            with_replicas: false,
         };
         run_splits(table_693(), reference_splits(), config, &NoProgress).unwrap()
     })
