@@ -365,6 +365,24 @@ fn print_summary(args: &Args, c: &Criteria, beads: usize) {
         c.phi_caged_phase / pi,
         c.state_caging
     );
+    // The frame-wise estimators (docs/physics.md, "The two KS estimators").
+    let fw = &c.frame_wise;
+    let at = |psi: Option<f64>, period: Option<usize>| match (psi, period) {
+        (Some(p), Some(k)) => format!("at ψ = {p:.4} rad ({:.4}π) of period {k}", p / pi),
+        _ => String::new(),
+    };
+    println!(
+        "delta_min_frame = {:+.6}  {}   state (KS, frame-wise): {}",
+        fw.delta_min.unwrap_or(f64::NAN),
+        at(fw.delta_min_phase, fw.delta_min_period),
+        c.state_ks_frame
+    );
+    println!(
+        "phi_caged_frame = {:.6}   {}   state (caging, frame-wise): {}",
+        fw.phi_caged.unwrap_or(f64::NAN),
+        at(fw.phi_caged_phase, fw.phi_caged_period),
+        c.state_caging_frame
+    );
 }
 
 /// `id,voronoi_volume_m3,local_packing_fraction,caged` for each bead of the last frame.

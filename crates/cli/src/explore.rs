@@ -55,7 +55,8 @@ pub struct Args {
     /// Retrospective mode: this dataset CSV answers every run (its points are the candidates).
     #[arg(long, value_name = "CSV", conflicts_with = "spec")]
     oracle: Option<PathBuf>,
-    /// Oracle: the criterion mapped, `ks`, `caging` or `both`.
+    /// Oracle: the criterion mapped, `ks`, `ks_frame`, `caging`, `caging_frame` or `both`
+    /// (`ks` and `caging`).
     #[arg(long, default_value = "both")]
     criterion: String,
     /// Oracle: runs in all.
@@ -269,13 +270,15 @@ fn slurm_round(
 }
 
 fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
-    let criteria =
-        match args.criterion.as_str() {
-            "both" => vec![Criterion::Ks, Criterion::Caging],
-            c => vec![Criterion::parse(c).ok_or_else(|| {
-                bad_input(format!("--criterion {c}: expected ks, caging or both"))
-            })?],
-        };
+    let criteria = match args.criterion.as_str() {
+        "both" => vec![Criterion::Ks, Criterion::Caging],
+        c => vec![Criterion::parse(c).ok_or_else(|| {
+            bad_input(format!(
+                "--criterion {c}: expected one of {} or both (= ks and caging)",
+                granclust_criteria::ids()
+            ))
+        })?],
+    };
     let uncertainty = Uncertainty::parse(&args.uncertainty).ok_or_else(|| {
         bad_input(format!(
             "--uncertainty {}: expected latent or run",
@@ -288,6 +291,15 @@ fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
         ));
     }
     let oracle = Oracle::from_csv(path).map_err(bad_input)?;
+    if let Some(c) = criteria.iter().find(|c| !oracle.has(**c)) {
+        return Err(bad_input(format!(
+            "--criterion {}: {} has no {} column on every row; collect it again with \
+             `granclust sweep collect`, or map another criterion",
+            c.name(),
+            path.display(),
+            c.column()
+        )));
+    }
     let start = Instant::now();
     let options = CurveOptions {
         criteria: criteria.clone(),

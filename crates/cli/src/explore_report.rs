@@ -30,10 +30,7 @@ fn axis_label(name: &str) -> String {
 }
 
 fn criterion_title(c: Criterion) -> String {
-    match c {
-        Criterion::Ks => "KS criterion (cluster where δmin < 0)".into(),
-        Criterion::Caging => "caging criterion (cluster where φcaged > 0.05)".into(),
-    }
+    c.definition().title()
 }
 
 /// Builds the report's input from an explore folder and learning-curve files.
@@ -123,7 +120,7 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
                 mean: grid(&|p| p.mean),
                 p_wrong: grid(&|p| p.p_wrong),
                 threshold: s.criterion.threshold(),
-                cluster_above: s.criterion == Criterion::Caging,
+                cluster_above: s.criterion.cluster_above(),
             }
         })
         .collect();
@@ -319,11 +316,18 @@ fn reference_input(
             format!("{}", r.phase_shift_pi),
         ];
         for (k, p) in pred.iter().enumerate() {
-            let (value, state) = match p.criterion {
-                Criterion::Ks => (r.delta_min, &r.state_ks),
-                Criterion::Caging => (r.phi_caged, &r.state_caging),
+            let value = match p.criterion {
+                Criterion::Ks => r.delta_min,
+                Criterion::Caging => r.phi_caged,
+                Criterion::KsFrame => r.delta_min_frame,
+                Criterion::CagingFrame => r.phi_caged_frame,
             };
-            if *state == p.state {
+            let state = match value {
+                Some(v) if p.criterion.is_cluster(p.criterion.transform(v)) => "cluster",
+                Some(_) => "gas",
+                None => "not measured",
+            };
+            if state == p.state {
                 same[k] += 1;
             }
             row.push(format!(

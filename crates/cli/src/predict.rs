@@ -89,7 +89,7 @@ fn print_text(bundle: &Bundle, answers: &[Answer]) {
         );
         for c in &a.criteria {
             println!(
-                "  {:<7} {} = {:+.5} ({}) → {};  P(cluster) = {:.3} ({}) → {}",
+                "  {:<12} {} = {:+.5} ({}) → {};  P(cluster) = {:.3} ({}) → {}",
                 c.criterion.id(),
                 c.target,
                 c.predicted,

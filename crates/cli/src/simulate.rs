@@ -288,4 +288,21 @@ fn print_summary(r: &RunRecord) {
         deg(r.phi_caged_phase),
         r.state_caging
     );
+    // The frame-wise estimators (docs/physics.md, "The two KS estimators").
+    let state = |v: Option<f64>, c: &granclust_criteria::Definition| match v {
+        Some(v) if c.is_cluster(v) => "cluster",
+        Some(_) => "gas",
+        None => "—",
+    };
+    let at =
+        |psi: Option<f64>| psi.map_or_else(String::new, |p| format!("  at ψ = {:.0}°", deg(p)));
+    println!(
+        "frame-wise  δmin = {:+.4}{}  → {};  φcaged = {:.4}{}  → {}",
+        r.delta_min_frame.unwrap_or(f64::NAN),
+        at(r.delta_min_frame_phase),
+        state(r.delta_min_frame, &granclust_criteria::KS_FRAME),
+        r.phi_caged_frame.unwrap_or(f64::NAN),
+        at(r.phi_caged_frame_phase),
+        state(r.phi_caged_frame, &granclust_criteria::CAGING_FRAME)
+    );
 }

@@ -44,6 +44,60 @@ fn shipped_dataset_rows_are_what_collect_makes_of_their_point_records() {
     }
 }
 
+/// The first N (increasing) at A = `amplitude` mm, θ = π whose `column` is below 0, over the
+/// grid's own runs (the first row of each point; the replica seeds follow in plan order).
+fn first_ks_cluster(csv: &str, column: &str, amplitude: f64) -> Option<(u64, f64)> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (cn, ca, ct, cv) = (
+        col("n_particles"),
+        col("amplitude_mm"),
+        col("phase_shift_pi"),
+        col(column),
+    );
+    let mut seen = std::collections::HashSet::new();
+    let mut points: Vec<(u64, f64)> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|c| c[ca].parse::<f64>().unwrap() == amplitude && c[ct] == "1.0")
+        .filter(|c| seen.insert(c[cn].to_string()))
+        .map(|c| (c[cn].parse().unwrap(), c[cv].parse().unwrap()))
+        .collect();
+    points.sort_by_key(|p| p.0);
+    points.into_iter().find(|p| p.1 < 0.0)
+}
+
+#[test]
+fn collect_writes_both_ks_estimators_and_the_frame_wise_one_gives_the_papers_transitions() {
+    // The reference study at θ = π: "a transition … for 3700 particles happens at A ≈ 2 mm.
+    // With A ≈ 5 mm, the same transition occurs already at a fill fraction of 2.7 %"
+    // (N = 1834). Re-derived from the committed records' per-period series.
+    let dir = tempfile::tempdir().unwrap();
+    let fresh = dir.path().join("fresh.csv");
+    crate::succeed(
+        granclust()
+            .args(["sweep", "collect", "--dir"])
+            .arg(repo().join("data/sweeps/vipgran-693"))
+            .arg("--out")
+            .arg(&fresh),
+    );
+    let csv = std::fs::read_to_string(&fresh).unwrap();
+    let (n2, d2) = first_ks_cluster(&csv, "delta_min_frame", 2.0).unwrap();
+    let (n5, d5) = first_ks_cluster(&csv, "delta_min_frame", 5.0).unwrap();
+    assert_eq!(
+        (n2, n5),
+        (3738, 1834),
+        "frame-wise: {d2} at A = 2 mm, {d5} at 5 mm"
+    );
+    assert!(
+        (d2 + 0.0013).abs() < 5e-5 && (d5 + 0.0010).abs() < 5e-5,
+        "{d2} {d5}"
+    );
+    // The phase-averaged δmin (what the dataset shipped first) puts them much later.
+    assert_eq!(first_ks_cluster(&csv, "delta_min", 2.0).unwrap().0, 4881);
+    assert_eq!(first_ks_cluster(&csv, "delta_min", 5.0).unwrap().0, 2595);
+}
+
 #[test]
 fn shipped_bundle_was_trained_on_the_shipped_dataset() {
     let manifest: serde_json::Value =

@@ -67,6 +67,11 @@ pub const ROUNDS_DIR: &str = "rounds";
 pub const SHIPPED_NOISE_DELTA_MIN: f64 = 0.002_394;
 /// Seed-to-seed SD of φcaged in the shipped dataset (same points), the caging prior's.
 pub const SHIPPED_NOISE_PHI_CAGED: f64 = 0.013_816;
+/// Seed-to-seed SD of the frame-wise δmin in the shipped dataset (same points), the
+/// frame-wise KS prior's.
+pub const SHIPPED_NOISE_DELTA_MIN_FRAME: f64 = 0.004_590;
+/// Seed-to-seed SD of the frame-wise φcaged in the shipped dataset (same points).
+pub const SHIPPED_NOISE_PHI_CAGED_FRAME: f64 = 0.020_085;
 /// Default candidates scored per round.
 pub const DEFAULT_CANDIDATES: usize = 20_000;
 /// Fewest and most candidates a spec may ask for.
@@ -169,6 +174,12 @@ pub struct Settings {
     /// Seed-to-seed SD of φcaged (prior of the caging noise term). Default: the shipped dataset's.
     #[serde(default = "default_noise_caging")]
     pub noise_sd_caging: f64,
+    /// Seed-to-seed SD of the frame-wise δmin. Default: the shipped dataset's.
+    #[serde(default = "default_noise_ks_frame")]
+    pub noise_sd_ks_frame: f64,
+    /// Seed-to-seed SD of the frame-wise φcaged. Default: the shipped dataset's.
+    #[serde(default = "default_noise_caging_frame")]
+    pub noise_sd_caging_frame: f64,
     /// Random restarts of each hyper-parameter fit. Default: 2.
     #[serde(default = "default_restarts")]
     pub restarts: usize,
@@ -191,6 +202,12 @@ fn default_noise_ks() -> f64 {
 }
 fn default_noise_caging() -> f64 {
     SHIPPED_NOISE_PHI_CAGED
+}
+fn default_noise_ks_frame() -> f64 {
+    SHIPPED_NOISE_DELTA_MIN_FRAME
+}
+fn default_noise_caging_frame() -> f64 {
+    SHIPPED_NOISE_PHI_CAGED_FRAME
 }
 fn default_restarts() -> usize {
     2
@@ -260,7 +277,8 @@ impl Explore {
         for c in &spec.criteria {
             let crit = Criterion::parse(c).ok_or_else(|| {
                 bad(format!(
-                    "criteria: {c:?} is not a criterion; use \"ks\" and/or \"caging\""
+                    "criteria: {c:?} is not a criterion; use one or more of {}",
+                    granclust_criteria::ids()
                 ))
             })?;
             if criteria.contains(&crit) {
@@ -308,6 +326,8 @@ impl Explore {
         for (key, v) in [
             ("explore.noise_sd_ks", s.noise_sd_ks),
             ("explore.noise_sd_caging", s.noise_sd_caging),
+            ("explore.noise_sd_ks_frame", s.noise_sd_ks_frame),
+            ("explore.noise_sd_caging_frame", s.noise_sd_caging_frame),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(bad(format!(
@@ -424,6 +444,8 @@ impl Explore {
                 Some(match c {
                     Criterion::Ks => self.spec.explore.noise_sd_ks,
                     Criterion::Caging => self.spec.explore.noise_sd_caging,
+                    Criterion::KsFrame => self.spec.explore.noise_sd_ks_frame,
+                    Criterion::CagingFrame => self.spec.explore.noise_sd_caging_frame,
                 })
             })
             .collect()
@@ -547,6 +569,8 @@ pub fn observations(dir: &Path, plan: &Plan) -> Result<(Vec<Observation>, Vec<us
                         ],
                         delta_min: d,
                         phi_caged: c,
+                        delta_min_frame: get("delta_min_frame"),
+                        phi_caged_frame: get("phi_caged_frame"),
                     }),
                     _ => failed.push(p.index),
                 }

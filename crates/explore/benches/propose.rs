@@ -25,6 +25,8 @@ fn bench(c: &mut Bench) {
             point: oracle.points[i].to_vec(),
             delta_min: oracle.delta_min[i],
             phi_caged: oracle.phi_caged[i],
+            delta_min_frame: None,
+            phi_caged_frame: None,
         })
         .collect();
     let mut group = c.benchmark_group("propose_300_runs_20000_candidates");

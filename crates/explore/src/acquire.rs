@@ -15,36 +15,57 @@ use serde::{Deserialize, Serialize};
 use crate::gp::{FitOptions, Gp, GpError, Hyper, Posterior};
 
 /// The caging threshold φc of SPEC §2 (cluster when φcaged > φc).
-pub const CAGING_THRESHOLD: f64 = 0.05;
+pub const CAGING_THRESHOLD: f64 = granclust_criteria::CAGING.threshold;
 /// P(wrong) above which a point counts as uncertain (the band of the map). Default 5 %.
 pub const UNCERTAIN_P: f64 = 0.05;
 
-/// Which criterion.
+/// Which criterion: its column, threshold and side are `granclust_criteria`'s.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum Criterion {
-    /// Kolmogorov–Smirnov δmin: cluster when δmin < 0.
+    /// Kolmogorov–Smirnov δmin, phase-averaged: cluster when δmin < 0.
     Ks,
-    /// Voronoi caging φcaged: cluster when φcaged > 0.05.
+    /// Voronoi caging φcaged, phase-averaged: cluster when φcaged > 0.05.
     Caging,
+    /// δmin, frame-wise (the minimum over every analysed frame): cluster when < 0.
+    KsFrame,
+    /// φcaged, frame-wise (the maximum over every Voronoi frame): cluster when > 0.05.
+    CagingFrame,
 }
 
 impl Criterion {
-    /// Its name as the CLI and the spec write it.
-    pub fn name(self) -> &'static str {
+    /// Every criterion, in report order.
+    pub const ALL: [Criterion; 4] = [
+        Criterion::Ks,
+        Criterion::KsFrame,
+        Criterion::Caging,
+        Criterion::CagingFrame,
+    ];
+
+    /// Its entry in the table of criteria.
+    pub fn definition(self) -> &'static granclust_criteria::Definition {
         match self {
-            Self::Ks => "ks",
-            Self::Caging => "caging",
+            Self::Ks => &granclust_criteria::KS,
+            Self::KsFrame => &granclust_criteria::KS_FRAME,
+            Self::Caging => &granclust_criteria::CAGING,
+            Self::CagingFrame => &granclust_criteria::CAGING_FRAME,
         }
     }
 
-    /// Parses `ks` or `caging`.
+    /// Its name as the CLI and the spec write it (`ks`, `ks_frame`, `caging`, `caging_frame`).
+    pub fn name(self) -> &'static str {
+        self.definition().id
+    }
+
+    /// Its value's column in a dataset CSV and field in a run record.
+    pub fn column(self) -> &'static str {
+        self.definition().column
+    }
+
+    /// Parses a name (or a column) of [`Criterion::ALL`].
     pub fn parse(text: &str) -> Option<Self> {
-        match text {
-            "ks" => Some(Self::Ks),
-            "caging" => Some(Self::Caging),
-            _ => None,
-        }
+        let d = granclust_criteria::find(text)?;
+        Self::ALL.into_iter().find(|c| c.definition() == d)
     }
 
     /// The value the surrogate models: the criterion's value itself. A warped caging
@@ -57,18 +78,20 @@ impl Criterion {
 
     /// The threshold in transformed units.
     pub fn threshold(self) -> f64 {
-        self.transform(match self {
-            Self::Ks => 0.0,
-            Self::Caging => CAGING_THRESHOLD,
-        })
+        self.transform(self.definition().threshold)
     }
 
     /// Whether a transformed value is a cluster.
     pub fn is_cluster(self, transformed: f64) -> bool {
-        match self {
-            Self::Ks => transformed < self.threshold(),
-            Self::Caging => transformed > self.threshold(),
+        match self.definition().side {
+            granclust_criteria::Side::Below => transformed < self.threshold(),
+            granclust_criteria::Side::Above => transformed > self.threshold(),
         }
+    }
+
+    /// True when the cluster side is above the threshold (caging).
+    pub fn cluster_above(self) -> bool {
+        self.definition().side == granclust_criteria::Side::Above
     }
 }
 

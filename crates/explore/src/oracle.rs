@@ -43,6 +43,10 @@ struct Row {
     phase_shift_pi: f64,
     delta_min: Option<f64>,
     phi_caged: Option<f64>,
+    #[serde(default)]
+    delta_min_frame: Option<f64>,
+    #[serde(default)]
+    phi_caged_frame: Option<f64>,
 }
 
 /// A dataset as an oracle.
@@ -56,10 +60,18 @@ pub struct Oracle {
     pub delta_min: Vec<f64>,
     /// φcaged at each point (its first row).
     pub phi_caged: Vec<f64>,
+    /// Frame-wise δmin at each point (its first row); empty when the CSV lacks the column.
+    pub delta_min_frame: Vec<f64>,
+    /// Frame-wise φcaged at each point (its first row); empty when the CSV lacks the column.
+    pub phi_caged_frame: Vec<f64>,
     /// Pooled seed-to-seed SD of δmin over the points with replicas (None without).
     pub noise_delta_min: Option<f64>,
     /// Pooled seed-to-seed SD of φcaged.
     pub noise_phi_caged: Option<f64>,
+    /// Pooled seed-to-seed SD of the frame-wise δmin.
+    pub noise_delta_min_frame: Option<f64>,
+    /// Pooled seed-to-seed SD of the frame-wise φcaged.
+    pub noise_phi_caged_frame: Option<f64>,
 }
 
 fn pooled_sd(groups: &[Vec<f64>]) -> Option<f64> {
@@ -82,8 +94,11 @@ impl Oracle {
         let mut reader = csv::Reader::from_path(path).map_err(|e| err(e.to_string()))?;
         let mut index: HashMap<[u64; 3], usize> = HashMap::new();
         let mut points = Vec::new();
-        let (mut dm, mut pc) = (Vec::new(), Vec::new());
-        let (mut gd, mut gp): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
+        // Per criterion (Criterion::ALL order): the first row's value at each point and the
+        // values of every row of each point (for the noise).
+        let mut first: [Vec<f64>; 4] = Default::default();
+        let mut groups: [Vec<Vec<f64>>; 4] = Default::default();
+        let mut frame_columns = [true, true];
         for (line, row) in reader.deserialize::<Row>().enumerate() {
             let r = row.map_err(|e| err(format!("row {}: {e}", line + 2)))?;
             let (Some(d), Some(p)) = (r.delta_min, r.phi_caged) else {
@@ -97,16 +112,26 @@ impl Oracle {
                 r.amplitude_mm.to_bits(),
                 r.phase_shift_pi.to_bits(),
             ];
+            // A frame-wise column counts only when every row has it.
+            frame_columns[0] &= r.delta_min_frame.is_some();
+            frame_columns[1] &= r.phi_caged_frame.is_some();
+            let values = [
+                d,
+                r.delta_min_frame.unwrap_or(f64::NAN),
+                p,
+                r.phi_caged_frame.unwrap_or(f64::NAN),
+            ];
             let k = *index.entry(key).or_insert_with(|| {
                 points.push([r.n_particles, r.amplitude_mm, r.phase_shift_pi]);
-                dm.push(d);
-                pc.push(p);
-                gd.push(Vec::new());
-                gp.push(Vec::new());
+                for (c, v) in values.iter().enumerate() {
+                    first[c].push(*v);
+                    groups[c].push(Vec::new());
+                }
                 points.len() - 1
             });
-            gd[k].push(d);
-            gp[k].push(p);
+            for (c, v) in values.iter().enumerate() {
+                groups[c][k].push(*v);
+            }
         }
         if points.is_empty() {
             return Err(err("no rows".into()));
@@ -123,21 +148,39 @@ impl Oracle {
                 integer: k == 0,
             })
             .collect();
+        let [dm, dmf, pc, pcf] = first;
+        let keep = |present: bool, v: Vec<f64>| if present { v } else { Vec::new() };
+        let noise = |present: bool, g: &[Vec<f64>]| if present { pooled_sd(g) } else { None };
         Ok(Self {
             domain: Domain { axes },
             points,
+            noise_delta_min: pooled_sd(&groups[0]),
+            noise_delta_min_frame: noise(frame_columns[0], &groups[1]),
+            noise_phi_caged: pooled_sd(&groups[2]),
+            noise_phi_caged_frame: noise(frame_columns[1], &groups[3]),
             delta_min: dm,
             phi_caged: pc,
-            noise_delta_min: pooled_sd(&gd),
-            noise_phi_caged: pooled_sd(&gp),
+            delta_min_frame: keep(frame_columns[0], dmf),
+            phi_caged_frame: keep(frame_columns[1], pcf),
         })
     }
 
-    /// The raw value of `criterion` at point `i`.
+    /// Whether the dataset carries `criterion` (the frame-wise columns may be absent).
+    pub fn has(&self, criterion: Criterion) -> bool {
+        match criterion {
+            Criterion::Ks | Criterion::Caging => true,
+            Criterion::KsFrame => !self.delta_min_frame.is_empty(),
+            Criterion::CagingFrame => !self.phi_caged_frame.is_empty(),
+        }
+    }
+
+    /// The raw value of `criterion` at point `i` (panics where [`Oracle::has`] is false).
     pub fn value(&self, criterion: Criterion, i: usize) -> f64 {
         match criterion {
             Criterion::Ks => self.delta_min[i],
             Criterion::Caging => self.phi_caged[i],
+            Criterion::KsFrame => self.delta_min_frame[i],
+            Criterion::CagingFrame => self.phi_caged_frame[i],
         }
     }
 
@@ -146,6 +189,8 @@ impl Oracle {
         match criterion {
             Criterion::Ks => self.noise_delta_min,
             Criterion::Caging => self.noise_phi_caged,
+            Criterion::KsFrame => self.noise_delta_min_frame,
+            Criterion::CagingFrame => self.noise_phi_caged_frame,
         }
     }
 

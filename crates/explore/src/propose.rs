@@ -12,7 +12,7 @@ use crate::gp::{GpError, Hyper};
 use crate::splitmix64;
 
 /// A finished run as the explorer sees it: its point (box units) and the raw criterion
-/// values it gave (δmin, φcaged).
+/// values it gave (δmin, φcaged, and their frame-wise estimators where the run has them).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Observation {
     /// (N, A, θ/π) in the domain's axis order.
@@ -21,14 +21,22 @@ pub struct Observation {
     pub delta_min: f64,
     /// φcaged.
     pub phi_caged: f64,
+    /// Frame-wise δmin (absent from runs without it, and from the rounds of earlier versions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_min_frame: Option<f64>,
+    /// Frame-wise φcaged (absent as `delta_min_frame`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi_caged_frame: Option<f64>,
 }
 
 impl Observation {
-    /// The raw value of `criterion`.
+    /// The raw value of `criterion` (NaN where the run did not measure it).
     pub fn value(&self, criterion: Criterion) -> f64 {
         match criterion {
             Criterion::Ks => self.delta_min,
             Criterion::Caging => self.phi_caged,
+            Criterion::KsFrame => self.delta_min_frame.unwrap_or(f64::NAN),
+            Criterion::CagingFrame => self.phi_caged_frame.unwrap_or(f64::NAN),
         }
     }
 }

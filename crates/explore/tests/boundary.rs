@@ -20,6 +20,8 @@ fn observe(p: &[f64]) -> Observation {
         point: p.to_vec(),
         delta_min: radius_gap(p),
         phi_caged: 0.0,
+        delta_min_frame: None,
+        phi_caged_frame: None,
     }
 }
 

@@ -75,6 +75,7 @@ pub fn map_example() -> MapData {
             ),
         ],
         training_edge: Some(TrainingEdge::MaxParticles(4881.0)),
+        references: vec![(3700.0, 2.0, "reference".into())],
     }
 }
 

@@ -73,6 +73,9 @@ pub struct MapData {
     pub predicted_grids: Vec<(String, Vec<Vec<f64>>)>,
     /// Training-domain edge for extrapolation splits; `None` for interpolation.
     pub training_edge: Option<TrainingEdge>,
+    /// Reference points drawn on every panel as a black cross with a label, `(N, A mm,
+    /// label)`: e.g. the transitions the reference study states at θ = π.
+    pub references: Vec<(f64, f64, String)>,
 }
 
 impl MapData {
@@ -150,6 +153,7 @@ impl Figure for MapData {
             &self.title,
             &self.criterion,
             self.training_edge.is_some(),
+            !self.references.is_empty(),
         )?;
         let (panels_area, bar_area) = body.split_horizontally(width - BAR_COLUMN);
         let (cols, rows) = self.layout();
@@ -166,6 +170,7 @@ fn draw_title_band<DB: DrawingBackend>(
     title: &str,
     criterion: &MapCriterion,
     with_edge: bool,
+    with_references: bool,
 ) -> DrawResult {
     band.draw(&Text::new(title.to_string(), (16, 10), text(22.0)))
         .ctx()?;
@@ -191,6 +196,15 @@ fn draw_title_band<DB: DrawingBackend>(
         band.draw(&Text::new(label.clone(), (x + 52, key_y - 8), text(16.0)))
             .ctx()?;
         x += 52 + 9 * label.chars().count() as i32 + 40;
+    }
+    if with_references {
+        band.draw(&Text::new(
+            "× = reference transition".to_string(),
+            (x, key_y - 8),
+            text(16.0),
+        ))
+        .ctx()?;
+        x += 9 * 26 + 40;
     }
     let note = "colour: blue = gas side, white = threshold, red = cluster side; squares = grid points with a value; grey = no value";
     band.draw(&Text::new(note, (x, key_y - 8), text(14.0)))
@@ -326,8 +340,24 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
     chart.draw_series(marks).ctx()?;
+    let crosses = data.references.iter().map(|(n, a, label)| {
+        let arm = REFERENCE_ARM;
+        EmptyElement::at((*n, *a))
+            + PathElement::new(vec![(-arm, -arm), (arm, arm)], black)
+            + PathElement::new(vec![(-arm, arm), (arm, -arm)], black)
+            // Below the cross in the upper half of the map, above it in the lower half.
+            + Text::new(
+                label.clone(),
+                (arm + 3, if *a > (y0 + y1) / 2.0 { arm } else { -arm - 12 }),
+                text(13.0),
+            )
+    });
+    chart.draw_series(crosses).ctx()?;
     draw_state_labels(&mut chart, xs, ys, grid, map)
 }
+
+/// Half arm of the cross marking a reference point (px).
+const REFERENCE_ARM: i32 = 7;
 
 /// Writes "gas" and "cluster" at the most extreme node of each side, if that side exists.
 fn draw_state_labels<DB: DrawingBackend, CT: plotters::coord::CoordTranslate<From = (f64, f64)>>(

@@ -11,8 +11,35 @@ pub const FIGURES_DIR: &str = "figures";
 /// θ/π of the phase maps by default (SPEC §4: θ = π).
 pub const DEFAULT_PHASE_PI: f64 = 1.0;
 
-/// How a criterion is drawn.
+/// The transitions the reference study states at θ = π, `(N, A mm)`: "a transition from the
+/// homogeneous to the cluster state for 3700 particles happens at A ≈ 2 mm. With A ≈ 5 mm, the
+/// same transition occurs already at a fill fraction of 2.7 %" (N = 1834, the grid's smallest).
+pub const PAPER_TRANSITIONS: [(f64, f64); 2] = [(3700.0, 2.0), (1834.0, 5.0)];
+
+/// Step of the N line along which the report finds a model's first cluster (beads).
+const TRANSITION_N_STEP: f64 = 10.0;
+
+/// How a criterion is drawn: the physical criteria from the table of criteria.
 pub fn criterion_scale(id: &str) -> MapCriterion {
+    if let Some(d) = granclust_criteria::find(id) {
+        let (what, estimator) = match (d.family, d.estimator) {
+            ("ks", granclust_criteria::Estimator::PhaseAveraged) => ("KS margin", ""),
+            ("ks", _) => ("KS margin", ", frame-wise"),
+            (_, granclust_criteria::Estimator::PhaseAveraged) => ("caged fraction", ""),
+            _ => ("caged fraction", ", frame-wise"),
+        };
+        let frame = if d.estimator == granclust_criteria::Estimator::FrameWise {
+            " (frame-wise)"
+        } else {
+            ""
+        };
+        return MapCriterion {
+            symbol: format!("{}{frame}", d.symbol),
+            label: format!("{} ({what}{estimator}, dimensionless)", d.symbol),
+            threshold: d.threshold,
+            cluster_above: d.side == granclust_criteria::Side::Above,
+        };
+    }
     match id {
         "caging" => MapCriterion {
             symbol: "φcaged".into(),
@@ -53,6 +80,8 @@ fn split_title(id: &str) -> &str {
 fn value_of(criterion: &str) -> fn(&DatasetRow) -> f64 {
     match criterion {
         "caging" => |r| r.phi_caged,
+        "caging_frame" => |r| r.phi_caged_frame,
+        "ks_frame" => |r| r.delta_min_frame,
         "synthetic" | "y" => |r| r.y,
         _ => |r| r.delta_min,
     }
@@ -222,8 +251,14 @@ pub fn write_study_report_with(
             doc.sections.push(section);
         }
     }
+    let paper = paper_section(&study, rows.as_deref(), predictor);
     if !answer.figures.is_empty() || !answer.paragraphs.is_empty() {
         doc.sections.insert(0, answer);
+    }
+    if let Some(paper) = paper {
+        // After the answer and the study overview, before the per-split sections.
+        let at = doc.sections.len().min(2);
+        doc.sections.insert(at, paper);
     }
     let files = doc.write(out)?;
     Ok((doc, files))
@@ -631,6 +666,169 @@ fn study_map(
         true_grid: truth.values,
         predicted_grids,
         training_edge,
+        references: if (phase_pi - 1.0).abs() < tol {
+            PAPER_TRANSITIONS
+                .iter()
+                .map(|&(n, a)| (n, a, format!("paper: N ≈ {n}")))
+                .collect()
+        } else {
+            Vec::new()
+        },
     };
     Some((map, is_full))
+}
+
+/// The first N (increasing) whose value is a cluster under `scale`, among `(N, value)` pairs.
+fn first_cluster(points: &[(f64, f64)], scale: &MapCriterion) -> Option<f64> {
+    let mut sorted: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|(_, v)| v.is_finite())
+        .collect();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    sorted
+        .into_iter()
+        .find(|&(_, v)| {
+            if scale.cluster_above {
+                v > scale.threshold
+            } else {
+                v < scale.threshold
+            }
+        })
+        .map(|(n, _)| n)
+}
+
+/// "Compared with the reference study": at θ = π and A = 2 and 5 mm, the first N with a
+/// cluster under each criterion — from the simulated rows (one run per point, the grid's N) and
+/// from every regressor of the interpolation split along N in steps of 10 beads — beside the
+/// transitions the study states. `None` without a dataset or a criterion of KS or caging.
+fn paper_section(
+    study: &StudyView,
+    rows: Option<&[DatasetRow]>,
+    predictor: Option<&dyn GridPredictor>,
+) -> Option<Section> {
+    let rows = rows?;
+    let physical: Vec<&CriterionView> = study
+        .criteria
+        .iter()
+        .filter(|c| granclust_criteria::find(&c.criterion).is_some())
+        .collect();
+    if physical.is_empty() {
+        return None;
+    }
+    let tol = 1e-6;
+    let amplitudes = PAPER_TRANSITIONS.map(|(_, a)| a);
+    let shown = |n: Option<f64>| n.map_or("none in the grid".to_string(), |n| format!("{n:.0}"));
+    let mut table_rows = vec![vec![
+        "the reference study".into(),
+        "its stated transitions".into(),
+        "≈ 3700".into(),
+        "1834 (Φ = 2.7 %)".into(),
+    ]];
+    let mut agree = Vec::new();
+    for c in &physical {
+        let scale = criterion_scale(&c.criterion);
+        let value = value_of(&c.criterion);
+        // One run per point: the first row of each (N, A) at θ = π, in file order.
+        let simulated = amplitudes.map(|a| {
+            let mut seen: Vec<f64> = Vec::new();
+            let mut points = Vec::new();
+            for r in rows.iter().filter(|r| {
+                (r.phase_shift_pi - 1.0).abs() < tol && (r.amplitude_mm - a).abs() < tol
+            }) {
+                if !seen.iter().any(|&n| (n - r.n_particles).abs() < tol) {
+                    seen.push(r.n_particles);
+                    points.push((r.n_particles, value(r)));
+                }
+            }
+            first_cluster(&points, &scale)
+        });
+        if simulated
+            .iter()
+            .zip(PAPER_TRANSITIONS)
+            .all(|(n, (paper, _))| n.is_some_and(|n| (n - paper).abs() <= 0.05 * paper))
+        {
+            agree.push(format!("{} ({})", c.criterion, scale.symbol));
+        }
+        table_rows.push(vec![
+            format!("{} — {}", c.criterion, scale.symbol),
+            "simulation (the grid's N, one run per point)".into(),
+            shown(simulated[0]),
+            shown(simulated[1]),
+        ]);
+        let Some(predictor) = predictor else { continue };
+        let (lo, hi) = rows
+            .iter()
+            .map(|r| r.n_particles)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), n| {
+                (a.min(n), b.max(n))
+            });
+        if !(lo.is_finite() && hi > lo) {
+            continue;
+        }
+        let steps = ((hi - lo) / TRANSITION_N_STEP).floor() as usize;
+        let line: Vec<f64> = (0..=steps)
+            .map(|i| lo + i as f64 * TRANSITION_N_STEP)
+            .collect();
+        let points: Vec<[f64; 3]> = amplitudes
+            .iter()
+            .flat_map(|&a| line.iter().map(move |&n| [n, a, 1.0]))
+            .collect();
+        if let Some(models) = predictor.predict(&c.criterion, "interpolation", &points) {
+            for (model, values) in models {
+                let firsts: Vec<Option<f64>> = (0..amplitudes.len())
+                    .map(|k| {
+                        let pairs: Vec<(f64, f64)> = line
+                            .iter()
+                            .zip(&values[k * line.len()..(k + 1) * line.len()])
+                            .map(|(&n, &v)| (n, v))
+                            .collect();
+                        first_cluster(&pairs, &scale)
+                    })
+                    .collect();
+                table_rows.push(vec![
+                    format!("{} — {}", c.criterion, scale.symbol),
+                    format!("{model} (interpolation split, N in steps of {TRANSITION_N_STEP:.0})"),
+                    shown(firsts[0]),
+                    shown(firsts[1]),
+                ]);
+            }
+        }
+    }
+    let mut section = Section {
+        heading: "Compared with the reference study (θ = π)".into(),
+        ..Default::default()
+    };
+    section.paragraphs.push(
+        "The reference study states two transitions at θ = π: \"a transition from the homogeneous \
+         to the cluster state for 3700 particles happens at A ≈ 2 mm. With A ≈ 5 mm, the same \
+         transition occurs already at a fill fraction of 2.7 %\" (N = 1834). The table gives, for \
+         each criterion, the first N with a cluster at A = 2 and 5 mm: in the simulated runs \
+         (on the grid's N values) and in each model's prediction. The phase maps at θ = π mark \
+         the two stated transitions with a cross."
+            .into(),
+    );
+    let agrees = |id: &str| agree.iter().any(|a| a.split(' ').next() == Some(id));
+    let mut verdict = if agree.is_empty() {
+        "No criterion's simulated transitions fall within 5 % of both stated N.".to_string()
+    } else {
+        format!("Within 5 % of both stated N: {}.", agree.join(", "))
+    };
+    if agrees("ks_frame") && !agrees("ks") {
+        verdict.push_str(
+            " The stated transitions follow the frame-wise δmin (the minimum over every frame, \
+             each frame's own profile), not the phase-averaged one (docs/physics.md, \"The two \
+             KS estimators\").",
+        );
+    }
+    section.paragraphs.push(verdict);
+    section.tables.push(Table {
+        caption: "First N with a cluster at θ = π".into(),
+        header: ["criterion", "from", "A = 2 mm", "A = 5 mm"]
+            .map(String::from)
+            .to_vec(),
+        rows: table_rows,
+        best: String::new(),
+    });
+    Some(section)
 }

@@ -22,6 +22,10 @@ pub struct DatasetRow {
     pub delta_min: f64,
     /// φcaged (NaN if missing).
     pub phi_caged: f64,
+    /// Frame-wise δmin (NaN if missing).
+    pub delta_min_frame: f64,
+    /// Frame-wise φcaged (NaN if missing).
+    pub phi_caged_frame: f64,
     /// δt (s), NaN if absent.
     pub dt: f64,
     /// Periods (NaN if absent).
@@ -80,6 +84,8 @@ pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
         "transient",
         "frames_per_period",
         "wall_seconds",
+        "delta_min_frame",
+        "phi_caged_frame",
     ]
     .map(col);
     let cv = col("version");
@@ -103,6 +109,8 @@ pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
             transient: num(opt[4]),
             frames_per_period: num(opt[5]),
             wall_seconds: num(opt[6]),
+            delta_min_frame: num(opt[7]),
+            phi_caged_frame: num(opt[8]),
             version: cv.and_then(|c| record.get(c)).unwrap_or("").to_string(),
         };
         if !(row.n_particles.is_finite()
