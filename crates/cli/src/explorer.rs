@@ -86,6 +86,8 @@ pub fn explorer_data(bundle: &Bundle, dataset: Option<&Path>) -> anyhow::Result<
                     .map(|c| match c.id.as_str() {
                         "ks" => r.delta_min.unwrap_or(f64::NAN),
                         "caging" => r.phi_caged.unwrap_or(f64::NAN),
+                        "ks_frame" => r.delta_min_frame.unwrap_or(f64::NAN),
+                        "caging_frame" => r.phi_caged_frame.unwrap_or(f64::NAN),
                         _ => f64::NAN,
                     })
                     .collect(),

@@ -21,8 +21,8 @@ pub struct Args {
     pub out: PathBuf,
     /// Criteria, comma separated: ks, ks_frame, caging, caging_frame (a dataset; `_frame` =
     /// the frame-wise estimator, docs/physics.md), y (a synthetic set).
-    /// Default: every criterion the file carries.
-    #[arg(long, value_delimiter = ',')]
+    /// Default: every criterion the file carries. `--criterion` is the same flag.
+    #[arg(long, value_delimiter = ',', alias = "criterion")]
     pub criteria: Vec<String>,
     /// Splits, comma separated.
     #[arg(

@@ -247,3 +247,47 @@ fn predict_ends_quietly_when_its_reader_closes_the_pipe() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.signal(), Some(13), "{:?}: {stderr}", out.status);
 }
+
+#[test]
+fn a_study_of_the_shipped_dataset_counts_one_run_per_grid_point_unless_told_otherwise() {
+    // The reference study's test-set populations: 385 KS points (θ/π ∈ {0, .25, .5, .75, 1})
+    // and 693 caging points; the 54 replica runs join only with --with-replicas.
+    let dir = tempfile::tempdir().unwrap();
+    let rows_used = |extra: &[&str]| -> Vec<(String, u64)> {
+        let out = dir.path().join(format!("study{}", extra.len()));
+        crate::succeed(
+            granclust()
+                .args(["study", "--dataset"])
+                .arg(shipped_csv())
+                .arg("--out")
+                .arg(&out)
+                .args(["--quiet", "--no-report", "--splits", "interpolation"])
+                .args(extra),
+        );
+        let results: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+        results["criteria"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| {
+                (
+                    c["criterion"].as_str().unwrap().to_string(),
+                    c["rows_used"].as_u64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let expect = |ks: u64, caging: u64| -> Vec<(String, u64)> {
+        [
+            ("ks", ks),
+            ("ks_frame", ks),
+            ("caging", caging),
+            ("caging_frame", caging),
+        ]
+        .map(|(c, n)| (c.to_string(), n))
+        .to_vec()
+    };
+    assert_eq!(rows_used(&[]), expect(385, 693));
+    assert_eq!(rows_used(&["--with-replicas"]), expect(439, 747));
+}

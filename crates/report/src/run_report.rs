@@ -59,6 +59,20 @@ pub fn write_run_report(
             "—".into()
         }
     };
+    let frame_wise = run.frame_wise();
+    let frame_row =
+        |name: &str, value: Option<f64>, phase: Option<f64>, c: &granclust_criteria::Definition| {
+            vec![
+                name.to_string(),
+                value.map_or("—".into(), |v| fmt(v, 5)),
+                phase.map_or("—".into(), |p| fmt(p / std::f64::consts::PI, 3)),
+                match value {
+                    Some(v) if c.is_cluster(v) => "cluster".into(),
+                    Some(_) => "gas".into(),
+                    None => "not recorded".into(),
+                },
+            ]
+        };
     let section = Section {
         heading: format!("Run {}", run.describe()),
         paragraphs: vec![format!(
@@ -79,6 +93,8 @@ pub fn write_run_report(
             rows: vec![
                 vec!["δmin (KS)".into(), fmt(run.delta_min, 5), fmt(run.delta_min_phase / std::f64::consts::PI, 3), run.state_ks.clone()],
                 vec!["φcaged (caging)".into(), fmt(run.phi_caged, 5), fmt(run.phi_caged_phase / std::f64::consts::PI, 3), run.state_caging.clone()],
+                frame_row("δmin, frame-wise (ks_frame)", frame_wise.0, run.delta_min_frame_phase, &granclust_criteria::KS_FRAME),
+                frame_row("φcaged, frame-wise (caging_frame)", frame_wise.1, run.phi_caged_frame_phase, &granclust_criteria::CAGING_FRAME),
             ],
             best: String::new(),
         }],

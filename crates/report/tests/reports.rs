@@ -168,7 +168,9 @@ fn run_report_draws_the_profile_of_a_run_record() {
         "criteria_seconds": 0.1, "particle_steps_per_second": 1e6, "threads": 1, "fill_fraction": 0.032,
         "delta_min": 0.05, "delta_min_phase": 1.0, "delta_min_fixed": 0.04, "phi_caged": 0.0, "phi_caged_phase": 0.0,
         "state_ks": "gas", "state_caging": "gas", "delta": [0.1, 0.05], "delta_fixed": [], "caged_fraction": [0.0, 0.0],
-        "profile": profile, "frames": []
+        "profile": profile, "frames": [],
+        "series": [{"period": 0, "delta_min": 0.02, "caged_mean": 0.01, "caged_max": 0.03},
+                   {"period": 1, "delta_min": -0.01, "caged_mean": null, "caged_max": null}]
     });
     let path = dir.path().join("run.json");
     std::fs::write(&path, run.to_string()).unwrap();
@@ -183,6 +185,15 @@ fn run_report_draws_the_profile_of_a_run_record() {
     assert!(out.join("figures/profile.png").is_file() && out.join("figures/profile.svg").is_file());
     let md = std::fs::read_to_string(files.markdown).unwrap();
     assert!(md.contains("| δmin (KS) | 0.05000 |"), "{md}");
+    // A record without stored frame-wise values: they come from its per-period series.
+    assert!(
+        md.contains("| δmin, frame-wise (ks_frame) | -0.01000 | — | cluster |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| φcaged, frame-wise (caging_frame) | 0.03000 | — | gas |"),
+        "{md}"
+    );
 }
 
 #[test]

@@ -69,6 +69,27 @@ pub struct RunView {
     pub caged_fraction: Vec<Option<f64>>,
     /// Phase-averaged packing-fraction profile, phases × slices.
     pub profile: Vec<Vec<Option<f64>>>,
+    /// Frame-wise δmin (absent in records of versions before it existed: see
+    /// [`RunView::frame_wise`]).
+    pub delta_min_frame: Option<f64>,
+    /// Phase ψ (rad) of the frame-wise δmin.
+    pub delta_min_frame_phase: Option<f64>,
+    /// Frame-wise φcaged.
+    pub phi_caged_frame: Option<f64>,
+    /// Phase ψ (rad) of the frame-wise φcaged.
+    pub phi_caged_frame_phase: Option<f64>,
+    /// Each analysed period's extremes over its own frames (empty in early records).
+    pub series: Vec<PeriodView>,
+}
+
+/// One analysed period of a run record's series, as far as the report needs it.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct PeriodView {
+    /// min over the period's frames of δ.
+    pub delta_min: Option<f64>,
+    /// max over the period's Voronoi frames of the caged fraction.
+    pub caged_max: Option<f64>,
 }
 
 impl RunView {
@@ -90,6 +111,23 @@ impl RunView {
             ));
         }
         Ok(run)
+    }
+
+    /// The frame-wise (δmin, φcaged): as recorded, or, for records written before they were,
+    /// the extremes of the per-period series (as `granclust_analysis::frame_wise` derives them;
+    /// this crate reads records without the analysis crate).
+    pub fn frame_wise(&self) -> (Option<f64>, Option<f64>) {
+        let min = self
+            .series
+            .iter()
+            .filter_map(|s| s.delta_min)
+            .reduce(f64::min);
+        let max = self
+            .series
+            .iter()
+            .filter_map(|s| s.caged_max)
+            .reduce(f64::max);
+        (self.delta_min_frame.or(min), self.phi_caged_frame.or(max))
     }
 
     /// The profile with missing values as NaN.
