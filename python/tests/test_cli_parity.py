@@ -105,7 +105,8 @@ def test_criteria_of_dump_frames_equal_analyze(cli_run):
                              transient_periods=RUN["transient"])
     for key in ("delta_min", "delta_min_phase", "delta_min_fixed", "phi_caged",
                 "phi_caged_phase", "state_ks", "state_caging", "delta", "delta_fixed",
-                "caged_fraction", "profile", "frames", "voronoi_frames"):
+                "caged_fraction", "profile", "frames", "voronoi_frames", "frame_wise",
+                "state_ks_frame", "state_caging_frame"):
         assert plain(got[key]) == expected[key], key
     assert got["frames_analysed"] == expected["frames"]
     assert got["frames_skipped_transient"] == expected["frames_skipped_transient"]

@@ -73,7 +73,8 @@ def simulate(
 ):
     """One DEM run with the criteria computed live, as `granclust simulate` (same options, same
     defaults). Returns the run record as a dict: `delta_min`, `phi_caged`, `state_ks`,
-    `state_caging`, their phases, `delta` (δ(ψ), one per phase), `caged_fraction` (per phase),
+    `state_caging`, their phases, the frame-wise `delta_min_frame` and `phi_caged_frame` (the
+    extremes over every analysed frame) with their phases, `delta` (δ(ψ), one per phase), `caged_fraction` (per phase),
     `profile` (phases × slices, the phase-resolved packing fraction), `series`, `config`,
     `version`, the cost, `frames` (per analysed frame: time, kinetic energy, largest
     overlap)... With `frames_every` = K > 0 it also holds `times` (F,) and `positions`
@@ -127,8 +128,9 @@ def criteria(
     from a dump (same options and defaults): `positions` (F, N, 3) in m, `times` (F,) in s with
     t = 0 when the pistons are at rest and the right one starts moving, `radii` (N,) in m (or one
     `radius_mm`). The walls at each frame follow the piston law of the SPEC. Returns the criteria
-    (as `analyze --out`: `delta_min`, `phi_caged`, the states, `delta`, `caged_fraction`,
-    `profile`...), `frames_analysed`, `frames_skipped_transient`, and for the last analysed frame
+    (as `analyze --out`: `delta_min`, `phi_caged`, the states, `frame_wise` (the frame-wise
+    δmin and φcaged with their period and phase) and `state_ks_frame` / `state_caging_frame`,
+    `delta`, `caged_fraction`, `profile`...), `frames_analysed`, `frames_skipped_transient`, and for the last analysed frame
     `voronoi_volumes` (m³), `local_packing_fractions` and `caged` (N,) arrays, as
     `analyze --per-particle`."""
     lx = float(cell_mm[0])
