@@ -311,3 +311,55 @@ fn collect_refuses_a_run_of_other_physics_in_a_folder() {
     );
     assert!(!tmp.path().join("d.csv").exists());
 }
+
+#[test]
+fn an_exploration_maps_the_frame_wise_criteria_from_its_runs_own_records() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("tiny.toml");
+    std::fs::write(
+        &spec,
+        TINY.replace("budget = 10", "budget = 7").replace(
+            r#"criteria = ["ks", "caging"]"#,
+            r#"criteria = ["ks_frame", "caging_frame"]"#,
+        ),
+    )
+    .unwrap();
+    let dir = tmp.path().join("d");
+    crate::succeed(granclust().args(explore_args(&spec, &dir)));
+    // Every run's record carries the frame-wise values the surrogates were fitted to.
+    let points: Vec<_> = std::fs::read_dir(dir.join("points"))
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
+        .collect();
+    assert_eq!(points.len(), 7);
+    for p in points {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(p.path()).unwrap()).unwrap();
+        let r = &v["record"];
+        assert!(r["delta_min_frame"].as_f64().unwrap() <= r["delta_min"].as_f64().unwrap());
+        assert!(r["phi_caged_frame"].as_f64().unwrap() >= r["phi_caged"].as_f64().unwrap());
+    }
+    let report = tmp.path().join("report");
+    crate::succeed(
+        granclust()
+            .args(["report", "--explore"])
+            .arg(&dir)
+            .arg("--out")
+            .arg(&report),
+    );
+    let md = std::fs::read_to_string(report.join("index.md")).unwrap();
+    assert!(md.contains("ks_frame") && md.contains("caging_frame"), "{md}");
+    let svg = std::fs::read_to_string(report.join("figures/explore-map.svg")).unwrap();
+    assert!(svg.contains("KS criterion, frame-wise"), "the map's panel titles");
+    // A name outside the table of criteria is refused at once, naming the known ones.
+    let (code, err) = bad_spec((
+        r#"criteria = ["ks", "caging"]"#,
+        r#"criteria = ["ks_window"]"#,
+    ));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("ks_frame") && err.contains("caging_frame"),
+        "{err}"
+    );
+}
