@@ -368,6 +368,31 @@ impl Models {
     }
 }
 
+/// The amplitude rule of the engine (`granclust_cell::amplitude_allowed`: the pistons stay 10
+/// bead diameters apart): `None` when amplitude `a_mm` at θ/π = `phase_pi` is allowed in a cell
+/// of length `lx_mm` with beads of diameter `d_mm`, else the message that names the largest
+/// amplitude allowed at that θ.
+#[pyfunction]
+fn amplitude_refusal(key: &str, lx_mm: f64, d_mm: f64, a_mm: f64, phase_pi: f64) -> Option<String> {
+    use granclust_cell::{amplitude_allowed, mm_to_m, pi_to_rad};
+    let (lx, d) = (mm_to_m(lx_mm), mm_to_m(d_mm));
+    (!amplitude_allowed(lx, d, mm_to_m(a_mm), pi_to_rad(phase_pi)))
+        .then(|| granclust_cell::amplitude_refusal(key, a_mm, phase_pi, lx, d))
+}
+
+/// The piston law of SPEC §1 (`granclust_cell::piston::positions`): (x_left, x_right) (m) at
+/// time `t` (s) for the cell length `lx` (m), amplitude (m), frequency (Hz) and phase shift (rad).
+#[pyfunction]
+fn piston_positions(
+    lx: f64,
+    amplitude: f64,
+    frequency: f64,
+    phase_shift: f64,
+    t: f64,
+) -> (f64, f64) {
+    granclust_cell::piston::positions(lx, amplitude, frequency, phase_shift, t)
+}
+
 #[pymodule]
 fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(version, m)?)?;
@@ -375,6 +400,11 @@ fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(voronoi_volumes, m)?)?;
     m.add_function(wrap_pyfunction!(criteria, m)?)?;
+    m.add_function(wrap_pyfunction!(amplitude_refusal, m)?)?;
+    m.add_function(wrap_pyfunction!(piston_positions, m)?)?;
+    m.add("CELL_MM", granclust_cell::CELL_MM.to_vec())?;
+    m.add("BEAD_DIAMETER_MM", granclust_cell::BEAD_DIAMETER_M * 1e3)?;
+    m.add("AXIS_NAMES", granclust_cell::AXIS_NAMES.to_vec())?;
     m.add_class::<Models>()?;
     let defaults = PyDict::new(m.py());
     defaults.set_item("seed", granclust_dataset::DEFAULT_SEED)?;

@@ -120,10 +120,10 @@ def test_criteria_of_dump_frames_equal_analyze(cli_run):
 def test_voronoi_volumes_of_one_frame_equal_analyze_per_particle(cli_run):
     times, frames, radii = read_dump(cli_run / "run.dump")
     t = times[-1]
-    wt = 2 * math.pi * 15.0 * t
-    a = RUN["amplitude_mm"] * 1e-3
-    walls = [-0.5 * 0.04 + a * math.sin(wt + RUN["phase_pi"] * math.pi), 0.5 * 0.04
-             + a * math.sin(wt), -0.015, 0.015, -0.015, 0.015]
+    lx, ly, lz = (c * 1e-3 for c in granclust._granclust.CELL_MM)
+    x_lo, x_hi = granclust._granclust.piston_positions(
+        lx, RUN["amplitude_mm"] * 1e-3, 15.0, RUN["phase_pi"] * math.pi, t)
+    walls = [x_lo, x_hi, -0.5 * ly, 0.5 * ly, -0.5 * lz, 0.5 * lz]
     with open(cli_run / "per_particle.csv") as f:
         expected = [float(r["voronoi_volume_m3"]) for r in csv.DictReader(f)]
     assert granclust.voronoi_volumes(frames[-1], radii, walls).tolist() == expected

@@ -13,7 +13,7 @@ use granclust_analysis::{
 mod hard_spheres;
 
 fn bench(c: &mut Criterion) {
-    let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+    let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
     let beads = hard_spheres::insert(5643, walls, 1e-3, 42);
     let frame = beads.frame(0.0, walls);
     let mut g = c.benchmark_group("criteria_n5643");

@@ -8,7 +8,7 @@ mod hard_spheres;
 use granclust_analysis::{Walls, caged_fraction, voronoi_volumes};
 
 fn main() {
-    let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+    let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
     for seed in [1, 2, 3] {
         let gas = hard_spheres::insert(5643, walls, 1e-3, seed);
         let f = gas.frame(0.0, walls);

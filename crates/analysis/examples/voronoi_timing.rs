@@ -40,7 +40,7 @@ fn time_file(path: &str) {
         z.push(v[3] * 1e-3);
     }
     let r = vec![5e-4; x.len()];
-    let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+    let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
     let f = granclust_analysis::Frame {
         time: 0.0,
         x: &x,
@@ -95,7 +95,7 @@ fn repeat(args: &[String]) {
         z.push(v[3] * 1e-3);
     }
     let r = vec![5e-4; x.len()];
-    let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+    let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
     let f = granclust_analysis::Frame {
         time: 0.0,
         x: &x,
@@ -138,7 +138,7 @@ fn main() {
     }
     let out = std::env::args().nth(1).unwrap_or_else(|| "/tmp".into());
     let n: usize = std::env::args().nth(2).map_or(5643, |s| s.parse().unwrap());
-    let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+    let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
     let frames: Vec<_> = (0..FRAMES)
         .map(|s| hard_spheres::insert(n, walls, 1e-3, 1000 + s as u64))
         .collect();

@@ -11,9 +11,9 @@ use crate::AnalysisError;
 /// `y` and `z` walls are fixed (±15 mm in the VIP-Gran cell).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Walls {
-    /// Left piston `x2(t) = −Lx/2 + A sin(2πFt + θ)` (m).
+    /// Left piston x2(t) (m).
     pub x_lo: f64,
-    /// Right piston `x1(t) = +Lx/2 + A sin(2πFt)` (m).
+    /// Right piston x1(t) (m).
     pub x_hi: f64,
     /// Lower y wall (m). VIP-Gran: −0.015.
     pub y_lo: f64,
@@ -26,8 +26,8 @@ pub struct Walls {
 }
 
 impl Walls {
-    /// Walls of the VIP-Gran cell at time `t` (s) under the piston law of SPEC §1:
-    /// `x_hi = +Lx/2 + A sin(2πFt)`, `x_lo = −Lx/2 + A sin(2πFt + θ)`, `y, z = ±L/2`.
+    /// Walls of the VIP-Gran cell at time `t` (s) under the piston law of SPEC §1
+    /// ([`granclust_cell::piston::positions`]), the fixed walls at `y, z = ±L/2`.
     ///
     /// `cell` = (Lx, Ly, Lz) at rest (m), `amplitude` A (m), `frequency` F (Hz), `phase_shift` θ (rad).
     pub fn piston_law(
@@ -37,10 +37,11 @@ impl Walls {
         frequency: f64,
         phase_shift: f64,
     ) -> Self {
-        let wt = std::f64::consts::TAU * frequency * t;
+        let (x_lo, x_hi) =
+            granclust_cell::piston::positions(cell[0], amplitude, frequency, phase_shift, t);
         Self {
-            x_lo: -0.5 * cell[0] + amplitude * (wt + phase_shift).sin(),
-            x_hi: 0.5 * cell[0] + amplitude * wt.sin(),
+            x_lo,
+            x_hi,
             y_lo: -0.5 * cell[1],
             y_hi: 0.5 * cell[1],
             z_lo: -0.5 * cell[2],
@@ -219,7 +220,7 @@ mod tests {
         // t = T/4: sin(2πFt) = 1, so x_hi = Lx/2 + A; θ = π gives x_lo = −Lx/2 − A.
         let w = Walls::piston_law(
             0.25 / 15.0,
-            [0.04, 0.03, 0.03],
+            granclust_cell::CELL_M,
             0.005,
             15.0,
             std::f64::consts::PI,
@@ -231,7 +232,7 @@ mod tests {
 
     #[test]
     fn bead_outside_walls_is_an_error_naming_the_bead() {
-        let w = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+        let w = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
         let (x, y, z, r) = ([0.0, 0.021], [0.0, 0.0], [0.0, 0.0], [5e-4, 5e-4]);
         let f = Frame {
             time: 0.0,

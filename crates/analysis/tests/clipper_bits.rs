@@ -13,7 +13,7 @@ use granclust_analysis::{Frame, Walls, voronoi_volumes};
 const D: f64 = 1e-3;
 
 fn walls() -> Walls {
-    Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0)
+    Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0)
 }
 
 fn assert_same_bits(name: &str, x: &[f64], y: &[f64], z: &[f64]) {

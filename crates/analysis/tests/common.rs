@@ -32,7 +32,7 @@ impl Beads {
 }
 
 /// The VIP-Gran cell at rest (m).
-pub const CELL: [f64; 3] = [0.040, 0.030, 0.030];
+pub const CELL: [f64; 3] = granclust_cell::CELL_M;
 /// Bead radius (m).
 pub const RADIUS: f64 = 5e-4;
 

@@ -1,6 +1,6 @@
 //! `granclust analyze`: the clustering criteria (SPEC §2) of a LAMMPS/LIGGGHTS text dump —
 //! one file or a glob of per-step files — with the walls from each frame's time and the piston
-//! law `x_hi = +Lx/2 + A sin(2πFt)`, `x_lo = −Lx/2 + A sin(2πFt + θ)`.
+//! law of SPEC §1 (`granclust_cell::piston`).
 //!
 //! A frame's time is `TIMESTEP × --timestep` (or the dump's `ITEM: TIME` without `--timestep`).
 //! Its index on the frame grid is `n = round(t F frames)`, which must lie within
@@ -66,13 +66,13 @@ pub struct Args {
     #[arg(long, default_value_t = 1.0)]
     pub length_unit_m: f64,
     /// Piston distance at rest Lx (mm).
-    #[arg(long, default_value_t = 40.0)]
+    #[arg(long, default_value_t = granclust_cell::CELL_MM[0])]
     pub cell_x_mm: f64,
     /// Cell width along y (mm): walls at ±Ly/2.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = granclust_cell::CELL_MM[1])]
     pub cell_y_mm: f64,
     /// Cell width along z (mm): walls at ±Lz/2.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = granclust_cell::CELL_MM[2])]
     pub cell_z_mm: f64,
     /// Slices k of the packing profile (≥ 2).
     #[arg(long, default_value_t = 40)]
@@ -275,20 +275,35 @@ fn check_args(args: &Args) -> anyhow::Result<CriteriaConfig> {
     if let Some(dt) = args.timestep {
         positive("timestep", dt, "the integration time step in s")?;
     }
-    if !(args.amplitude_mm.is_finite()
-        && args.amplitude_mm >= 0.0
-        && 2.0 * args.amplitude_mm < args.cell_x_mm)
-    {
-        return Err(bad_input(format!(
-            "--amplitude-mm = {}: need 0 <= A < Lx/2 = {} mm (the study: 2 ... 5)",
-            args.amplitude_mm,
-            0.5 * args.cell_x_mm
-        )));
-    }
     if !args.phase_pi.is_finite() {
         return Err(bad_input(format!(
             "--phase-pi = {}: need a finite number (0 ... 1)",
             args.phase_pi
+        )));
+    }
+    if !(args.amplitude_mm.is_finite() && args.amplitude_mm >= 0.0) {
+        return Err(bad_input(format!(
+            "--amplitude-mm = {}: need A >= 0 (the study: 2 ... 5)",
+            args.amplitude_mm
+        )));
+    }
+    // The engine's rule: the pistons stay 10 bead diameters apart.
+    let (lx, d) = (
+        granclust_cell::mm_to_m(args.cell_x_mm),
+        granclust_cell::mm_to_m(2.0 * args.radius_mm),
+    );
+    if !granclust_cell::amplitude_allowed(
+        lx,
+        d,
+        granclust_cell::mm_to_m(args.amplitude_mm),
+        granclust_cell::pi_to_rad(args.phase_pi),
+    ) {
+        return Err(bad_input(granclust_cell::amplitude_refusal(
+            "--amplitude-mm",
+            args.amplitude_mm,
+            args.phase_pi,
+            lx,
+            d,
         )));
     }
     if args.frames_per_period < 1 {
@@ -432,9 +447,9 @@ mod tests {
             timestep: Some(DT),
             radius_mm: 0.5,
             length_unit_m: 1.0,
-            cell_x_mm: 40.0,
-            cell_y_mm: 30.0,
-            cell_z_mm: 30.0,
+            cell_x_mm: granclust_cell::CELL_MM[0],
+            cell_y_mm: granclust_cell::CELL_MM[1],
+            cell_z_mm: granclust_cell::CELL_MM[2],
             slices: 40,
             alpha: 0.05,
             caged_threshold: 0.285,
@@ -484,7 +499,8 @@ mod tests {
                 writeln!(text, "{} {:?} {:?} {:?} 0 0 0", i + 1, x[i], y[i], z[i]).unwrap();
             }
             if k >= 3 {
-                let w = Walls::piston_law(t, [0.04, 0.03, 0.03], 0.004, F, std::f64::consts::PI);
+                let w =
+                    Walls::piston_law(t, granclust_cell::CELL_M, 0.004, F, std::f64::consts::PI);
                 let r = vec![5e-4; n];
                 let f = Frame {
                     time: t,

@@ -182,7 +182,7 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
             }
             check_rows.push(row);
         }
-        let mut header: Vec<String> = ["N", "A (mm)", "θ/π"].map(String::from).to_vec();
+        let mut header: Vec<String> = granclust_cell::AXIS_LABELS.map(String::from).to_vec();
         header.extend(
             ex.criteria
                 .iter()
@@ -337,7 +337,7 @@ fn reference_input(
         }
         table_rows.push(row);
     }
-    let mut header: Vec<String> = ["N", "A (mm)", "θ/π"].map(String::from).to_vec();
+    let mut header: Vec<String> = granclust_cell::AXIS_LABELS.map(String::from).to_vec();
     header.extend(
         ex.criteria
             .iter()

@@ -107,7 +107,7 @@ pub fn explorer_data(bundle: &Bundle, dataset: Option<&Path>) -> anyhow::Result<
         n,
         a,
         theta,
-        fill: [1e-3, 0.040, 0.030, 0.030],
+        fill: granclust_cell::VIPGRAN_FILL_INPUTS,
         criteria,
         runs,
     })
@@ -261,7 +261,7 @@ pub fn explore_data(dir: &Path) -> anyhow::Result<ExplorerData> {
         n,
         a,
         theta,
-        fill: [1e-3, 0.040, 0.030, 0.030],
+        fill: granclust_cell::VIPGRAN_FILL_INPUTS,
         criteria,
         runs,
     })

@@ -280,17 +280,34 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 )));
             }
             None => match args.amplitude_mm {
-                Some(a) if a > 0.0 && a < 20.0 => PistonSource::Law {
-                    amplitude_m: a * 1e-3,
+                Some(a) if a.is_nan() || a <= 0.0 => {
+                    return Err(bad_input(format!(
+                        "--amplitude-mm {a}: give an amplitude > 0 mm; the reference runs use 2 … 5"
+                    )));
+                }
+                // The engine's rule: the pistons stay 10 bead diameters apart.
+                Some(a)
+                    if !granclust_cell::amplitude_allowed(
+                        granclust_cell::CELL_M[0],
+                        2.0 * args.radius,
+                        granclust_cell::mm_to_m(a),
+                        granclust_cell::pi_to_rad(args.phase_pi),
+                    ) =>
+                {
+                    return Err(bad_input(granclust_cell::amplitude_refusal(
+                        "--amplitude-mm",
+                        a,
+                        args.phase_pi,
+                        granclust_cell::CELL_M[0],
+                        2.0 * args.radius,
+                    )));
+                }
+                Some(a) => PistonSource::Law {
+                    amplitude_m: granclust_cell::mm_to_m(a),
                     phase_pi: args.phase_pi,
                     frequency_hz: args.frequency_hz,
                     dt: args.timestep,
                 },
-                Some(a) => {
-                    return Err(bad_input(format!(
-                        "--amplitude-mm {a} is outside (0, 20) mm (half the 40 mm piston distance); the reference runs use 2 … 5"
-                    )));
-                }
                 None => PistonSource::BoxBounds,
             },
         };

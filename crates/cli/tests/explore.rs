@@ -95,6 +95,25 @@ fn bad_specs_exit_2_naming_the_key_and_the_fix() {
     assert!(err.contains("amplitude"), "{err}");
 }
 
+/// A spec whose amplitude the engine would refuse at every run (A = 16 mm at θ = π: the pistons
+/// come within 8 mm, below 10 d) is refused before the first round, naming the largest
+/// amplitude allowed at that θ.
+#[test]
+fn a_spec_the_engine_would_refuse_exits_2_at_plan_time() {
+    for amplitude in [
+        "amplitude_mm = 16.0",
+        "amplitude_mm = { min = 2.0, max = 16.0 }",
+    ] {
+        let (code, err) = bad_spec(("amplitude_mm = { min = 2.0, max = 3.0 }", amplitude));
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("A = 16 mm at θ/π = 1")
+                && err.contains("the largest amplitude allowed at θ/π = 1 is 15.000 mm"),
+            "{amplitude}: {err}"
+        );
+    }
+}
+
 fn rounds(dir: &Path) -> Vec<serde_json::Value> {
     let mut out = Vec::new();
     for k in 0.. {

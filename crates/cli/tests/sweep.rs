@@ -80,3 +80,40 @@ fn compare_of_a_file_that_is_not_a_dataset_is_bad_input() {
         "{err}"
     );
 }
+
+/// A grid that the engine would refuse point by point (A = 16 mm at θ = π brings the pistons
+/// within 8 mm, below the 10 d rule) is refused at plan time, before a run or a Slurm array is
+/// started, with the largest amplitude allowed at that θ.
+#[test]
+fn plan_refuses_an_amplitude_the_engine_refuses_naming_the_largest_allowed() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = dir.path().join("wide.toml");
+    let quick = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/quick.toml"),
+    )
+    .unwrap();
+    assert!(quick.contains("amplitude_mm = [2.0, 3.0]"));
+    std::fs::write(
+        &grid,
+        quick.replace("amplitude_mm = [2.0, 3.0]", "amplitude_mm = [16.0]"),
+    )
+    .unwrap();
+    let out = granclust()
+        .args(["sweep", "plan", "--grid"])
+        .arg(&grid)
+        .arg("--dir")
+        .arg(dir.path().join("s"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("axes.amplitude_mm: A = 16 mm at θ/π = 1")
+            && err.contains("the largest amplitude allowed at θ/π = 1 is 15.000 mm"),
+        "{err}"
+    );
+    assert!(
+        !dir.path().join("s").exists(),
+        "a refused grid made its folder"
+    );
+}

@@ -315,7 +315,7 @@ impl Explore {
                 )));
             }
         }
-        let names = ["n_particles", "amplitude_mm", "phase_shift_pi"];
+        let names = granclust_cell::AXIS_NAMES;
         let bounds = [
             &spec.axes.n_particles,
             &spec.axes.amplitude_mm,

@@ -51,12 +51,6 @@ use granclust_dem::contact::ContactLaw;
 
 use crate::record::{DEFAULT_SEED, RunConfig};
 
-/// Bead diameter d (m). SPEC §1.
-pub const BEAD_DIAMETER_M: f64 = 1.0e-3;
-/// Piston distance at rest Lx (m). SPEC §1.
-pub const CELL_LX_M: f64 = 40.0e-3;
-/// Cell cross-section side Ly = Lz (m). SPEC §1.
-pub const CELL_LYZ_M: f64 = 30.0e-3;
 /// Largest fill fraction Φ a grid may ask for. Random sequential insertion of
 /// spheres jams at Φ ≈ 0.384 (Zhang & Torquato, Phys. Rev. E 88, 053312, 2013) and
 /// becomes impractically slow well before; the reference grid stops at 8.2 %.
@@ -78,10 +72,10 @@ const MAX_AXIS_LEN: usize = 10_000;
 /// allocated for it.
 pub const MAX_PLAN_POINTS: usize = 1_000_000;
 
-/// Fill fraction Φ = N π d³ / (6 Lx Ly Lz) of N beads in the cell at rest (SPEC §1).
+/// Fill fraction Φ = N π d³ / (6 Lx Ly Lz) of N beads in the VIP-Gran cell at rest (SPEC §1;
+/// [`granclust_cell::fill_fraction`]).
 pub fn fill_fraction(n_particles: usize) -> f64 {
-    n_particles as f64 * std::f64::consts::PI * BEAD_DIAMETER_M.powi(3)
-        / (6.0 * CELL_LX_M * CELL_LYZ_M * CELL_LYZ_M)
+    granclust_cell::vipgran_fill_fraction(n_particles as f64)
 }
 
 /// splitmix64 (Steele, Lea & Flood 2014): a bijective 64-bit mixer.
@@ -257,7 +251,7 @@ pub struct Physics {
     #[serde(default)]
     pub material: Material,
     /// The cell at rest (m), e.g. `cell = { lx = 0.06 }` (keys lx, ly, lz). Default: SPEC §1's
-    /// 0.040 × 0.030 × 0.030.
+    /// cell (`granclust_cell::CELL_M`).
     #[serde(default)]
     pub cell: Cell,
     /// The contact law, e.g. `contact = { damping = "viscoelastic_tensile", tangential =
@@ -686,20 +680,35 @@ fn validate_values(
     if let Some(&n) = n_particles.iter().find(|&&n| reference && n > max_n) {
         return Err(format!(
             "axes.n_particles: N = {n} beads (fill fraction {:.1} %) cannot be inserted in the \
-             40×30×30 mm cell; the limit is N ≤ {max_n} (Φ ≤ {:.0} %)",
+             {}×{}×{} mm cell; the limit is N ≤ {max_n} (Φ ≤ {:.0} %)",
             100.0 * fill_fraction(n),
+            granclust_cell::CELL_MM[0],
+            granclust_cell::CELL_MM[1],
+            granclust_cell::CELL_MM[2],
             100.0 * MAX_FILL_FRACTION
         ));
     }
-    let max_a_mm = 0.5 * (CELL_LX_M - BEAD_DIAMETER_M) * 1e3;
-    if let Some(a) = amplitude_mm
-        .iter()
-        .find(|&&a| !(a > 0.0 && (!reference || a < max_a_mm)))
-    {
+    if let Some(a) = amplitude_mm.iter().find(|&&a| a.is_nan() || a <= 0.0) {
         return Err(format!(
-            "axes.amplitude_mm: A = {a} mm; allowed 0 < A < {max_a_mm} mm (the pistons must \
-             stay more than one bead diameter apart)"
+            "axes.amplitude_mm: A = {a} mm; give amplitudes > 0 mm (the study: 2 ... 5)"
         ));
+    }
+    // The engine's rule (granclust_cell::amplitude_allowed: the pistons stay 10 d apart), asked
+    // here so that a grid it would refuse point by point is refused before anything runs.
+    let (lx, d) = (spec.physics.cell.lx, spec.physics.material.diameter);
+    for &p in phase_shift_pi {
+        let theta = granclust_cell::pi_to_rad(p);
+        if let Some(&a) = amplitude_mm.iter().find(|&&a| {
+            !granclust_cell::amplitude_allowed(lx, d, granclust_cell::mm_to_m(a), theta)
+        }) {
+            return Err(granclust_cell::amplitude_refusal(
+                "axes.amplitude_mm",
+                a,
+                p,
+                lx,
+                d,
+            ));
+        }
     }
     if let Some(p) = phase_shift_pi
         .iter()

@@ -92,8 +92,8 @@ impl Default for RunOptions<'_> {
 pub fn sim_config(cfg: &RunConfig, threads: usize) -> SimConfig {
     let mut sim = SimConfig::vipgran(
         cfg.n_particles,
-        cfg.amplitude_mm * 1e-3,
-        cfg.phase_shift_pi * std::f64::consts::PI,
+        granclust_cell::mm_to_m(cfg.amplitude_mm),
+        granclust_cell::pi_to_rad(cfg.phase_shift_pi),
     );
     sim.frequency = cfg.frequency_hz;
     sim.dt = match cfg.dt_s {

@@ -3,6 +3,7 @@
 //!
 //! All quantities are SI. Defaults are the VIP-Gran values of SPEC §1.
 
+use granclust_cell::piston;
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{ContactLaw, PairConstants};
@@ -12,8 +13,9 @@ use crate::hertz_theory;
 /// Largest fill fraction of the insertion volume that random sequential insertion
 /// reaches reliably (the RSA jamming limit for spheres is 0.38; we stop well short).
 pub const MAX_INSERTION_FILL: f64 = 0.30;
-/// Smallest allowed gap between the pistons, in diameters (issue #2: "within 10 d").
-pub const MIN_PISTON_GAP_DIAMETERS: f64 = 10.0;
+/// Smallest allowed gap between the pistons, in diameters (the cell's rule, kept in
+/// [`granclust_cell::MIN_PISTON_GAP_DIAMETERS`]).
+pub const MIN_PISTON_GAP_DIAMETERS: f64 = granclust_cell::MIN_PISTON_GAP_DIAMETERS;
 /// Smallest impact speed the automatic time step is sized for (m/s).
 pub const MIN_DESIGN_IMPACT_SPEED: f64 = 1.0;
 /// The largest expected impact speed is this many times the peak piston speed 2πFA
@@ -45,7 +47,7 @@ pub struct Material {
 impl Default for Material {
     fn default() -> Self {
         Self {
-            diameter: 1e-3,
+            diameter: granclust_cell::BEAD_DIAMETER_M,
             density: 8730.0,
             youngs_modulus: 5e6,
             shear_modulus: 1e6,
@@ -81,11 +83,8 @@ pub struct Cell {
 
 impl Default for Cell {
     fn default() -> Self {
-        Self {
-            lx: 0.040,
-            ly: 0.030,
-            lz: 0.030,
-        }
+        let [lx, ly, lz] = granclust_cell::CELL_M;
+        Self { lx, ly, lz }
     }
 }
 
@@ -311,27 +310,19 @@ impl SimConfig {
         }
 
         let d = m.diameter;
-        let limit = MIN_PISTON_GAP_DIAMETERS * d;
-        let sin_half = (0.5 * self.phase_shift).sin().abs();
         let moving = self.piston_motion == PistonMotion::Sinusoidal;
-        let swing = if moving {
-            2.0 * self.amplitude * sin_half
-        } else {
-            0.0
-        };
-        let min_gap = self.cell.lx - swing;
-        if min_gap < limit || self.cell.lx < limit {
-            let max_amplitude = if sin_half > 0.0 {
-                ((self.cell.lx - limit) / (2.0 * sin_half)).max(0.0)
-            } else {
-                0.0
-            };
+        let swing_amplitude = if moving { self.amplitude } else { 0.0 };
+        if !granclust_cell::amplitude_allowed(self.cell.lx, d, swing_amplitude, self.phase_shift) {
             return Err(ConfigError::PistonsTooClose {
                 amplitude: self.amplitude,
                 phase_shift: self.phase_shift,
-                min_gap,
-                limit,
-                max_amplitude,
+                min_gap: granclust_cell::min_piston_gap(
+                    self.cell.lx,
+                    swing_amplitude,
+                    self.phase_shift,
+                ),
+                limit: MIN_PISTON_GAP_DIAMETERS * d,
+                max_amplitude: granclust_cell::max_amplitude(self.cell.lx, d, self.phase_shift),
             });
         }
         if self.cell.ly < 2.0 * d || self.cell.lz < 2.0 * d {
@@ -404,22 +395,22 @@ impl SimConfig {
             threads,
             pp,
             pw,
-            fill_fraction: self.n_particles as f64 * vp
-                / (self.cell.lx * self.cell.ly * self.cell.lz),
+            fill_fraction: granclust_cell::fill_fraction(
+                self.n_particles as f64,
+                d,
+                [self.cell.lx, self.cell.ly, self.cell.lz],
+            ),
         })
     }
 }
 
-/// Closed-form piston positions (x_left = x2(t), x_right = x1(t)) (m) at time t (s).
+/// Closed-form piston positions (x_left = x2(t), x_right = x1(t)) (m) at time t (s): the law
+/// of [`granclust_cell::piston`], or the pistons held at ±Lx/2.
 pub(crate) fn piston_positions(c: &SimConfig, t: f64) -> (f64, f64) {
     match c.piston_motion {
         PistonMotion::Fixed => (-0.5 * c.cell.lx, 0.5 * c.cell.lx),
         PistonMotion::Sinusoidal => {
-            let w = 2.0 * std::f64::consts::PI * c.frequency;
-            (
-                -0.5 * c.cell.lx + c.amplitude * (w * t + c.phase_shift).sin(),
-                0.5 * c.cell.lx + c.amplitude * (w * t).sin(),
-            )
+            piston::positions(c.cell.lx, c.amplitude, c.frequency, c.phase_shift, t)
         }
     }
 }
@@ -428,13 +419,7 @@ pub(crate) fn piston_positions(c: &SimConfig, t: f64) -> (f64, f64) {
 pub(crate) fn piston_velocities(c: &SimConfig, t: f64) -> (f64, f64) {
     match c.piston_motion {
         PistonMotion::Fixed => (0.0, 0.0),
-        PistonMotion::Sinusoidal => {
-            let w = 2.0 * std::f64::consts::PI * c.frequency;
-            (
-                c.amplitude * w * (w * t + c.phase_shift).cos(),
-                c.amplitude * w * (w * t).cos(),
-            )
-        }
+        PistonMotion::Sinusoidal => piston::velocities(c.amplitude, c.frequency, c.phase_shift, t),
     }
 }
 

@@ -111,7 +111,7 @@ impl Oracle {
         if points.is_empty() {
             return Err(err("no rows".into()));
         }
-        let names = ["n_particles", "amplitude_mm", "phase_shift_pi"];
+        let names = granclust_cell::AXIS_NAMES;
         let axes = (0..3)
             .map(|k| Axis {
                 name: names[k].into(),

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::{Criterion, MlError};
 
 /// Names of the three inputs, in the order of [`Table::x`].
-pub const FEATURES: [&str; 3] = ["n_particles", "amplitude_mm", "phase_shift_pi"];
+pub const FEATURES: [&str; 3] = granclust_cell::AXIS_NAMES;
 /// Columns a granclust dataset must have.
 pub const DATASET_REQUIRED: [&str; 5] = [
     "n_particles",

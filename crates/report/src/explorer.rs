@@ -133,7 +133,7 @@ mod tests {
             n: vec![1834.0, 5643.0],
             a: vec![2.0, 5.0],
             theta: vec![0.0, 1.0],
-            fill: [1e-3, 0.04, 0.03, 0.03],
+            fill: granclust_cell::VIPGRAN_FILL_INPUTS,
             criteria: vec![ExplorerCriterion {
                 id: "ks".into(),
                 symbol: "δmin".into(),

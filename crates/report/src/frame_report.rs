@@ -15,8 +15,7 @@ pub enum PistonSource {
     BoxBounds,
     /// Given explicitly: x₂, x₁ (m, the dump's unit).
     Given(f64, f64),
-    /// From the piston law of SPEC §1 at the frame's time t:
-    /// x₁ = Lx/2 + A sin(2πFt), x₂ = −Lx/2 + A sin(2πFt + θ).
+    /// From the piston law of SPEC §1 ([`granclust_cell::piston`]) at the frame's time t.
     Law {
         /// Amplitude A (m).
         amplitude_m: f64,
@@ -29,12 +28,15 @@ pub enum PistonSource {
     },
 }
 
-/// Piston positions (x₂, x₁) in m at time `t` (s), SPEC §1.
+/// Piston positions (x₂, x₁) in m at time `t` (s) in the VIP-Gran cell, SPEC §1
+/// ([`granclust_cell::piston::positions`]).
 pub fn piston_positions(amplitude_m: f64, phase_pi: f64, frequency_hz: f64, t: f64) -> (f64, f64) {
-    let w = std::f64::consts::TAU * frequency_hz * t;
-    (
-        -0.5 * CELL_LX + amplitude_m * (w + phase_pi * std::f64::consts::PI).sin(),
-        0.5 * CELL_LX + amplitude_m * w.sin(),
+    granclust_cell::piston::positions(
+        CELL_LX,
+        amplitude_m,
+        frequency_hz,
+        granclust_cell::pi_to_rad(phase_pi),
+        t,
     )
 }
 

@@ -115,7 +115,7 @@ def criteria(
     frequency_hz=15.0,
     frames_per_period=60,
     transient_periods=0,
-    cell_mm=(40.0, 30.0, 30.0),
+    cell_mm=tuple(_granclust.CELL_MM),
     slices=40,
     alpha=0.05,
     caged_threshold=0.285,
@@ -131,13 +131,17 @@ def criteria(
     `profile`...), `frames_analysed`, `frames_skipped_transient`, and for the last analysed frame
     `voronoi_volumes` (m³), `local_packing_fractions` and `caged` (N,) arrays, as
     `analyze --per-particle`."""
-    lx = float(cell_mm[0])
-    if not (math.isfinite(amplitude_mm) and amplitude_mm >= 0 and 2 * amplitude_mm < lx):
-        raise ValueError(
-            f"amplitude_mm = {amplitude_mm}: need 0 <= A < Lx/2 = {0.5 * lx} mm (the study: 2 ... 5)"
-        )
     if not math.isfinite(phase_pi):
         raise ValueError(f"phase_pi = {phase_pi}: need a finite number (0 ... 1)")
+    if not (math.isfinite(amplitude_mm) and amplitude_mm >= 0):
+        raise ValueError(f"amplitude_mm = {amplitude_mm}: need A >= 0 (the study: 2 ... 5)")
+    # The engine's rule (the pistons stay 10 bead diameters apart), asked of the Rust side.
+    # As `analyze`: d = 2 × radius_mm.
+    refusal = _granclust.amplitude_refusal(
+        "amplitude_mm", float(cell_mm[0]), 2 * float(radius_mm), float(amplitude_mm), float(phase_pi)
+    )
+    if refusal is not None:
+        raise ValueError(refusal)
     if not (frequency_hz > 0 and math.isfinite(frequency_hz)):
         raise ValueError(f"frequency_hz = {frequency_hz}: need a finite value > 0 (VIP-Gran: 15)")
     if not 0 < phase_tolerance < 0.5:
@@ -215,7 +219,7 @@ class Models:
         frame_in = None
         if amplitude_mm is None and phase_pi is None:
             frame_in = n_particles
-            n, a, p = (frame_in[k] for k in ("n_particles", "amplitude_mm", "phase_shift_pi"))
+            n, a, p = (frame_in[k] for k in _granclust.AXIS_NAMES)
         else:
             n, a, p = n_particles, amplitude_mm, phase_pi
         n, a, p = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (n, a, p)))

@@ -72,7 +72,7 @@ fn read(path: &str) -> Owned {
         z.push(v[2]);
     }
     let walls = walls.unwrap_or_else(|| {
-        let mut w = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+        let mut w = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
         let (lo, hi) = x
             .iter()
             .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
@@ -103,7 +103,7 @@ fn pool(threads: usize) -> rayon::ThreadPool {
 fn check(files: &[String]) {
     let mut frames: Vec<Owned> = files.iter().map(|f| read(f)).collect();
     for (n, seeds) in [(5643, 1000..1005), (1834, 2000..2005)] {
-        let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+        let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
         for seed in seeds {
             let b = hard_spheres::insert(n, walls, 2.0 * RADIUS, seed);
             frames.push(Owned {
@@ -119,7 +119,7 @@ fn check(files: &[String]) {
     // Cubic lattices: squared distances tie everywhere, so the clip order there is that of the
     // ties in the candidate sort.
     for (spacing, n) in [(2e-3, [20, 15, 15]), (3e-3, [13, 10, 10])] {
-        let walls = Walls::piston_law(0.0, [0.04, 0.03, 0.03], 0.0, 15.0, 0.0);
+        let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
         let mut o = Owned {
             name: format!("cubic lattice {} mm", spacing * 1e3),
             x: vec![],

@@ -224,6 +224,8 @@ pub fn piston_checks() -> Vec<Check> {
         Ok(w) => w,
         Err(e) => return vec![Check::failed(name, e.to_string())],
     };
+    // The deliberate independent copy of the piston law (the one home is
+    // `granclust_cell::piston`): the check must not ask the code it checks.
     let om = 2.0 * std::f64::consts::PI * cfg.frequency;
     let (a, th, lx) = (cfg.amplitude, cfg.phase_shift, cfg.cell.lx);
     let mut worst = 0.0f64;
