@@ -88,6 +88,11 @@ impl Pending {
         self.tmp.as_file_mut()
     }
 
+    /// A second handle on the temp file (sharing its offset), for a writer that owns its file.
+    pub fn handle(&self) -> std::io::Result<std::fs::File> {
+        self.tmp.as_file().try_clone()
+    }
+
     /// Writes all of `bytes` to the temp file; an error names the target.
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), WriteError> {
         let path = self.path.clone();

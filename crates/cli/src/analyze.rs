@@ -415,14 +415,14 @@ fn write_per_particle(path: &Path, last: &Last, threshold: f64) -> anyhow::Resul
     write_atomically(path, text.as_bytes())
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`: a reader never
-/// sees a half-written file (the sweep's writer, [`granclust_dataset::store::write_atomic`]),
-/// with an error that says what to check.
+/// Writes `bytes` through the one atomic writer ([`granclust_cell::atomic::write`]): a reader
+/// never sees a half-written file; the error says what to check.
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    granclust_dataset::store::write_atomic(path, bytes, true).map_err(|e| {
+    granclust_cell::atomic::write(path, bytes, true).map_err(|e| {
         bad_input(format!(
-            "cannot write {}: {e} (does the folder exist and is it writable?)",
-            path.display()
+            "cannot write {}: {} (does the folder exist and is it writable?)",
+            path.display(),
+            e.source
         ))
     })
 }

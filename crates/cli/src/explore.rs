@@ -12,7 +12,6 @@ use std::time::Instant;
 use anyhow::Context;
 use granclust_dataset::explore::{self, Explore, Next};
 use granclust_dataset::slurm;
-use granclust_dataset::store;
 use granclust_dataset::sweep::RunOptions;
 use granclust_explore::acquire::{Criterion, Uncertainty};
 use granclust_explore::oracle::{self, CurveOptions, Oracle};
@@ -227,7 +226,8 @@ fn run_check(
         "agree": explore.criteria.iter().zip(&agree).map(|(c, a)| (c.name(), *a)).collect::<std::collections::BTreeMap<_, _>>(),
     });
     let path = check_dir.join("result.json");
-    store::write_atomic(&path, &serde_json::to_vec_pretty(&result)?, true).map_err(sweep_error)?;
+    granclust_cell::atomic::write(&path, &serde_json::to_vec_pretty(&result)?, true)
+        .map_err(|e| sweep_error(e.into()))?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -310,7 +310,7 @@ fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
     value["restarts"] = serde_json::json!(args.restarts);
     if let Some(out) = &args.out {
         let bytes = serde_json::to_vec_pretty(&value)?;
-        store::write_atomic(out, &bytes, true).map_err(sweep_error)?;
+        granclust_cell::atomic::write(out, &bytes, true).map_err(|e| sweep_error(e.into()))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&value)?);

@@ -6,7 +6,6 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::Context;
 use granclust_dataset::{RunConfig, RunError, RunOptions, RunRecord, run_point_with};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -121,54 +120,35 @@ impl Args {
     }
 }
 
-/// A file written through a temporary sibling, renamed into place only on success.
-pub struct AtomicFile {
-    tmp: tempfile::NamedTempFile,
-    path: PathBuf,
-}
+/// A file written through a temporary sibling, synced and renamed into place only on success
+/// (the one atomic writer's [`granclust_cell::atomic::Pending`]).
+pub struct AtomicFile(granclust_cell::atomic::Pending);
 
 impl AtomicFile {
     pub fn create(path: &Path) -> anyhow::Result<Self> {
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
-            bad_input(format!(
-                "cannot write {}: {e} (does the folder {} exist and is it writable?)",
-                path.display(),
-                dir.display()
-            ))
-        })?;
-        Ok(Self {
-            tmp,
-            path: path.to_path_buf(),
-        })
+        granclust_cell::atomic::Pending::create(path, true)
+            .map(Self)
+            .map_err(|e| {
+                bad_input(format!(
+                    "cannot write {}: {} (does the folder {} exist and is it writable?)",
+                    path.display(),
+                    e.source,
+                    e.path.display()
+                ))
+            })
     }
 
     pub fn writer(&mut self) -> &mut File {
-        self.tmp.as_file_mut()
+        self.0.file()
     }
 
     /// A second handle on the same temporary file (shared offset).
     pub fn handle(&self) -> anyhow::Result<File> {
-        Ok(self.tmp.as_file().try_clone()?)
+        Ok(self.0.handle()?)
     }
 
     pub fn commit(self) -> anyhow::Result<()> {
-        let path = self.path.clone();
-        // tempfile creates 0600; a result file is as readable as any other output.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            self.tmp
-                .as_file()
-                .set_permissions(std::fs::Permissions::from_mode(0o644))?;
-        }
-        self.tmp
-            .persist(&path)
-            .with_context(|| format!("renaming into {}", path.display()))?;
-        Ok(())
+        Ok(self.0.commit()?)
     }
 }
 

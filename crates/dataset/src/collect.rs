@@ -196,7 +196,7 @@ pub fn collect(dir: &Path, out: &Path) -> Result<CollectSummary, SweepError> {
         }
     }
     let bytes = csv_bytes(&rows).map_err(|e| SweepError::io(out, e))?;
-    store::write_atomic(out, &bytes, true)?;
+    granclust_cell::atomic::write(out, &bytes, true)?;
     Ok(CollectSummary {
         rows: rows.len(),
         missing,

@@ -527,7 +527,11 @@ pub fn bind(dir: &Path, explore: &Explore) -> Result<(), SweepError> {
             return Ok(());
         }
     }
-    store::write_atomic(&path, explore.text.as_bytes(), true)
+    Ok(granclust_cell::atomic::write(
+        &path,
+        explore.text.as_bytes(),
+        true,
+    )?)
 }
 
 /// The observations of the finished runs (plan order) and how many runs failed.
@@ -561,7 +565,7 @@ pub fn observations(dir: &Path, plan: &Plan) -> Result<(Vec<Observation>, Vec<us
 fn write_round(dir: &Path, round: &Round) -> Result<(), SweepError> {
     let path = round_path(dir, round.round);
     let json = serde_json::to_vec_pretty(round).map_err(|e| SweepError::io(&path, e.into()))?;
-    store::write_atomic(&path, &json, true)
+    Ok(granclust_cell::atomic::write(&path, &json, true)?)
 }
 
 /// Extends the plan with the runs of `round` (no-op when it already holds them).
@@ -867,7 +871,7 @@ pub fn plan_check(
     };
     std::fs::create_dir_all(store::points_dir(&check)).map_err(|e| SweepError::io(&check, e))?;
     let json = serde_json::to_vec_pretty(&out).map_err(|e| SweepError::io(&pred_path, e.into()))?;
-    store::write_atomic(&pred_path, &json, false)?;
+    granclust_cell::atomic::write(&pred_path, &json, false)?;
     let base = splitmix64(explore.spec.seeds.base ^ CHECK_TAG);
     let plan = Plan {
         format: PLAN_FORMAT,

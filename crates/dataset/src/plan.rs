@@ -138,7 +138,7 @@ impl Plan {
             PlanWrite::Created
         };
         let json = serde_json::to_vec_pretty(self).map_err(|e| SweepError::io(&path, e.into()))?;
-        store::write_atomic(&path, &json, true)?;
+        granclust_cell::atomic::write(&path, &json, true)?;
         Ok(outcome)
     }
 }

@@ -16,7 +16,6 @@
 //! modification time, refreshed every 30 s) is older than 10 minutes; the next run
 //! takes a stale point over.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -67,6 +66,12 @@ pub enum SweepError {
         #[source]
         source: std::io::Error,
     },
+}
+
+impl From<granclust_cell::atomic::WriteError> for SweepError {
+    fn from(e: granclust_cell::atomic::WriteError) -> Self {
+        Self::io(&e.path, e.source)
+    }
 }
 
 impl SweepError {
@@ -184,42 +189,6 @@ pub fn pid_alive(pid: u32) -> bool {
         .map_or(true, |s| s.success())
 }
 
-/// Writes `bytes` to `path` through a temp file in the same folder. With
-/// `overwrite = false` an existing file is never replaced (`AlreadyExists`).
-pub fn write_atomic(path: &Path, bytes: &[u8], overwrite: bool) -> Result<(), SweepError> {
-    let parent = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".to_string(), |n| n.to_string_lossy().to_string());
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(parent)
-        .map_err(|e| SweepError::io(parent, e))?;
-    tmp.write_all(bytes)
-        .and_then(|()| tmp.as_file().sync_all())
-        .map_err(|e| SweepError::io(tmp.path(), e))?;
-    // tempfile creates 0600; a dataset or point file is as readable as any other output.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(|e| SweepError::io(tmp.path(), e))?;
-    }
-    if overwrite {
-        tmp.persist(path)
-            .map_err(|e| SweepError::io(path, e.error))?;
-    } else {
-        tmp.persist_noclobber(path)
-            .map_err(|e| SweepError::io(path, e.error))?;
-    }
-    Ok(())
-}
-
 /// Removes the leftover temp files of point `index`, its lock's included (call only
 /// while holding its lock).
 pub fn remove_temp_files(dir: &Path, index: usize) {
@@ -316,7 +285,7 @@ pub fn try_lock(dir: &Path, index: usize) -> Result<Option<PointLock>, SweepErro
     let points = points_dir(dir);
     std::fs::create_dir_all(&points).map_err(|e| SweepError::io(&points, e))?;
     for _ in 0..2 {
-        match write_atomic(&path, &json, false) {
+        match granclust_cell::atomic::write(&path, &json, false).map_err(SweepError::from) {
             Ok(()) => return Ok(Some(PointLock { path })),
             Err(SweepError::Io { source, .. })
                 if source.kind() == std::io::ErrorKind::AlreadyExists =>
@@ -553,7 +522,7 @@ mod tests {
         use std::os::unix::fs::PermissionsExt;
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("dataset.csv");
-        write_atomic(&path, b"a,b\n", true).unwrap();
+        granclust_cell::atomic::write(&path, b"a,b\n", true).unwrap();
         let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
         assert_eq!(mode, 0o644, "mode {mode:o}");
     }

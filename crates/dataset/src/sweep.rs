@@ -318,7 +318,7 @@ fn run_one(
             };
             let path = store::point_path(dir, index);
             let json = serde_json::to_vec(&file).map_err(|e| SweepError::io(&path, e.into()))?;
-            match store::write_atomic(&path, &json, false) {
+            match granclust_cell::atomic::write(&path, &json, false).map_err(SweepError::from) {
                 Ok(()) => {}
                 // Finished by someone else meanwhile: theirs stays, ours is dropped.
                 Err(SweepError::Io { source, .. })
@@ -344,7 +344,7 @@ fn run_one(
             let path = store::error_path(dir, index);
             let json =
                 serde_json::to_vec_pretty(&failure).map_err(|e| SweepError::io(&path, e.into()))?;
-            store::write_atomic(&path, &json, true)?;
+            granclust_cell::atomic::write(&path, &json, true)?;
             on_event(PointEvent::Failed {
                 index,
                 error: &error,

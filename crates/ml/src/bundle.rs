@@ -116,32 +116,19 @@ fn scaling_of_cls(k: ClassifierKind) -> &'static str {
     }
 }
 
-/// Permissions of written files (the temporary files start as 0600).
-#[cfg(unix)]
-const FILE_MODE: u32 = 0o644;
 /// Permissions of the bundle folder (the staging folder starts as 0700).
 #[cfg(unix)]
 const DIR_MODE: u32 = 0o755;
 
-/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+/// Writes `bytes` to `path` through the one atomic writer ([`granclust_cell::atomic::write`]:
+/// a synced temp file in the same folder, then a rename), creating the folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MlError> {
-    use std::io::Write;
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| MlError::io(dir, e))?;
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| MlError::io(dir, e))?;
-    tmp.write_all(bytes).map_err(|e| MlError::io(path, e))?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(FILE_MODE))
-            .map_err(|e| MlError::io(path, e))?;
-    }
-    tmp.persist(path).map_err(|e| MlError::io(path, e.error))?;
-    Ok(())
+    granclust_cell::atomic::write(path, bytes, true).map_err(|e| MlError::io(e.path, e.source))
 }
 
 /// Picks, per criterion, the fitted split to store: the interpolation split when it was run

@@ -1,7 +1,6 @@
 //! One figure = one drawing routine rendered twice, to PNG and to SVG, written atomically
 //! (temporary file in the target folder, then rename).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -61,20 +60,14 @@ pub fn save_figure<F: Figure>(
 
     let png = dir.join(format!("{stem}.png"));
     // plotters picks the image encoder from the extension: the temporary file must end in .png.
-    let prefix = format!(".{stem}.");
-    let tmp = document_builder()
-        .prefix(&prefix)
-        .suffix(".png")
-        .tempfile_in(dir)
-        .map_err(|e| ReportError::io(dir, e))?;
+    let tmp = granclust_cell::atomic::Pending::with_suffix(&png, true, ".png").map_err(io)?;
     {
-        let root = BitMapBackend::new(tmp.path(), size).into_drawing_area();
+        let root = BitMapBackend::new(tmp.temp_path(), size).into_drawing_area();
         root.fill(&WHITE).ctx().map_err(draw_err)?;
         figure.draw(&root).map_err(draw_err)?;
         root.present().ctx().map_err(draw_err)?;
     }
-    tmp.persist(&png)
-        .map_err(|e| ReportError::io(&png, e.error))?;
+    tmp.commit().map_err(io)?;
 
     let svg = dir.join(format!("{stem}.svg"));
     let mut text = String::new();
@@ -88,32 +81,19 @@ pub fn save_figure<F: Figure>(
     Ok(FigureFiles { png, svg })
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+/// Writes `bytes` to `path` through the one atomic writer ([`granclust_cell::atomic::write`]),
+/// creating the folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
     std::fs::create_dir_all(&dir).map_err(|e| ReportError::io(&dir, e))?;
-    let mut tmp = document_builder()
-        .tempfile_in(&dir)
-        .map_err(|e| ReportError::io(&dir, e))?;
-    tmp.write_all(bytes).map_err(|e| ReportError::io(path, e))?;
-    tmp.persist(path)
-        .map_err(|e| ReportError::io(path, e.error))?;
-    Ok(())
+    granclust_cell::atomic::write(path, bytes, true).map_err(io)
 }
 
-/// A temporary-file builder whose files are ordinary documents: rw-r--r-- on Unix
-/// (tempfile's default would be rw-------).
-fn document_builder<'a>() -> tempfile::Builder<'a, 'a> {
-    let mut builder = tempfile::Builder::new();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    builder
+fn io(e: granclust_cell::atomic::WriteError) -> ReportError {
+    ReportError::io(e.path, e.source)
 }
 
 /// An axis or colour-bar tick label with `decimals` decimals; a value that rounds to zero is a
