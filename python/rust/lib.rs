@@ -1,6 +1,5 @@
 //! `granclust._granclust`: the Rust side of the Python package. It calls the same library
-//! functions as the CLI (`run_point_with` for `simulate`, `frame_slot` + `CriteriaAccumulator` for
-//! `analyze`, `voronoi_volumes`, `Bundle::predictor`), so that the numbers are the CLI's bit for
+//! functions as the CLI (`run_point_with` for `simulate`, `TrajectoryCriteria` for `analyze`, `voronoi_volumes`, `Bundle::predictor`), so that the numbers are the CLI's bit for
 //! bit. Records cross as JSON text (serde_json writes the shortest representation that reads
 //! back to the same f64, so nothing is rounded) and the Python layer (`granclust/__init__.py`)
 //! turns their arrays into numpy arrays; positions and volumes cross as numpy arrays without a
@@ -8,9 +7,10 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use granclust_analysis::trajectory::per_bead;
 use granclust_analysis::{
-    CriteriaAccumulator, CriteriaConfig, Frame, Walls, frame_slot, is_caged,
-    local_packing_fractions, voronoi_volumes as tessellate,
+    CriteriaConfig, Frame, FrameRefusal, Placed, Trajectory, TrajectoryCriteria, Walls,
+    voronoi_volumes as tessellate,
 };
 use granclust_dataset::RunConfig;
 use granclust_dataset::run::{RunError, RunOptions, run_point_with};
@@ -231,49 +231,49 @@ fn criteria<'py>(
         )));
     }
     let p = positions.as_slice().map_err(value_error)?;
-    let frames = cfg.phases;
+    let caged_threshold = cfg.caged_threshold;
+    let spec = Trajectory {
+        config: cfg,
+        cell,
+        amplitude,
+        frequency,
+        phase_shift: theta,
+        transient_periods: transient,
+        phase_tolerance: tolerance,
+    };
     let out = py.allow_threads(move || -> Result<_, String> {
-        let mut acc = CriteriaAccumulator::new(cfg.clone()).map_err(|e| e.to_string())?;
-        let (mut skipped, mut previous) = (0usize, None::<f64>);
+        let mut trajectory = TrajectoryCriteria::new(spec).map_err(|e| e.to_string())?;
         let mut last = None;
         for k in 0..f {
             let tk = t[k];
-            if let Some(prev) = previous
-                && tk.partial_cmp(&prev) != Some(std::cmp::Ordering::Greater)
-            {
-                return Err(format!(
-                    "frame {k}: non-monotonic time: t = {tk} s does not come after the previous frame's t = {prev} s"
-                ));
-            }
-            previous = Some(tk);
-            let slot = frame_slot(tk, frequency, frames, transient, tolerance).map_err(|d| {
-                format!(
-                    "frame {k}: t = {tk} s is {d:.4} frame intervals away from the frame grid (allowed: {tolerance})"
-                )
-            })?;
-            let Some((period, phase)) = slot else {
-                skipped += 1;
-                continue;
-            };
             let xyz = columns(&p[k * n * 3..(k + 1) * n * 3]);
-            let walls = Walls::piston_law(tk, cell, amplitude, frequency, theta);
-            acc.add_frame(period, phase, &frame(tk, &xyz, r, walls))
-                .map_err(|e| format!("frame {k}, t = {tk} s, period {period}, phase {phase}: {e}"))?;
-            last = Some((xyz, walls, tk));
+            let placed = trajectory
+                .add(tk, &xyz[0], &xyz[1], &xyz[2], r)
+                .map_err(|refusal| match refusal {
+                    FrameRefusal::NotMonotonic { previous, .. } => format!(
+                        "frame {k}: non-monotonic time: t = {tk} s does not come after the previous frame's t = {previous} s"
+                    ),
+                    FrameRefusal::OffGrid { distance, .. } => format!(
+                        "frame {k}: t = {tk} s is {distance:.4} frame intervals away from the frame grid (allowed: {tolerance})"
+                    ),
+                    FrameRefusal::Frame {
+                        period,
+                        phase,
+                        error,
+                    } => format!("frame {k}, t = {tk} s, period {period}, phase {phase}: {error}"),
+                })?;
+            if let Placed::Analysed { walls, .. } = placed {
+                last = Some((xyz, walls, tk));
+            }
         }
+        let skipped = trajectory.skipped();
         let Some((xyz, walls, tk)) = last else {
             return Err(format!("no frame to analyse ({f} frames, {skipped} in the {transient} transient periods)"));
         };
-        let analysed = acc.frames();
-        let criteria = acc.finish().map_err(|e| format!("{e} ({f} frames, {skipped} skipped as transient, {analysed} analysed)"))?;
+        let analysed = trajectory.analysed();
+        let criteria = trajectory.finish().map_err(|e| format!("{e} ({f} frames, {skipped} skipped as transient, {analysed} analysed)"))?;
         let frame = frame(tk, &xyz, r, walls);
-        let volumes = tessellate(&frame).map_err(|e| e.to_string())?;
-        let phi = local_packing_fractions(&frame, &volumes);
-        let caged: Vec<bool> = volumes
-            .iter()
-            .zip(r)
-            .map(|(v, ri)| is_caged(*ri, *v, cfg.caged_threshold))
-            .collect();
+        let (volumes, phi, caged) = per_bead(&frame, caged_threshold).map_err(|e| e.to_string())?;
         let json = serde_json::to_string(&criteria).map_err(|e| e.to_string())?;
         Ok((json, analysed, skipped, volumes, phi, caged))
     });

@@ -135,3 +135,22 @@ pub enum AnalysisError {
         source: std::io::Error,
     },
 }
+
+impl From<granclust_cell::dump::DumpError> for AnalysisError {
+    fn from(e: granclust_cell::dump::DumpError) -> Self {
+        match e {
+            granclust_cell::dump::DumpError::Dump {
+                file,
+                frame,
+                line,
+                reason,
+            } => Self::Dump {
+                file,
+                frame,
+                line,
+                reason,
+            },
+            granclust_cell::dump::DumpError::Io { file, source } => Self::Io { file, source },
+        }
+    }
+}

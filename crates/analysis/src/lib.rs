@@ -15,11 +15,14 @@
 mod caging;
 pub mod clipped_cell;
 mod criteria;
-pub mod dump;
+/// The LAMMPS / LIGGGHTS dump reader ([`granclust_cell::dump`]: one reader for `analyze` and
+/// the report's snapshots).
+pub use granclust_cell::dump;
 mod error;
 mod frame;
 mod ks;
 mod profile;
+pub mod trajectory;
 mod voronoi;
 
 pub use caging::{caged_fraction, is_caged, local_packing_fractions, sphere_volume};
@@ -32,6 +35,7 @@ pub use ks::{
     KsResult, histogram_counts, kolmogorov_critical_value, kolmogorov_survival, ks_delta,
 };
 pub use profile::{packing_profile, sphere_slab_volume};
+pub use trajectory::{FrameRefusal, Placed, Trajectory, TrajectoryCriteria};
 pub use voronoi::{
     VOLUME_SUM_TOLERANCE, volume_sum_error, voronoi_volumes, voronoi_volumes_meshless,
 };

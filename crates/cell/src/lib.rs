@@ -5,10 +5,14 @@
 //! package all ask this crate, which depends on no other granclust crate, so that `report` and
 //! `analysis` stay free of the engine.
 //!
-//! Besides the facts it holds the one atomic file writer ([`atomic`]) that every crate writing
-//! results uses.
+//! Besides the facts it holds the mechanisms that crates on both sides of the engine need once:
+//! the atomic file writer ([`atomic`]) that every crate writing results uses, the LAMMPS /
+//! LIGGGHTS dump reader ([`dump`]) of `analyze` and of the report's snapshots, and the
+//! dataset-CSV reader ([`dataset_csv`]) of the study, the report, the oracle and `sweep compare`.
 
 pub mod atomic;
+pub mod dataset_csv;
+pub mod dump;
 pub mod piston;
 
 /// Bead diameter d of SPEC §1 (m): 1 mm.

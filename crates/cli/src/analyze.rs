@@ -14,9 +14,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use granclust_analysis::dump::{self, DumpFrame};
+use granclust_analysis::trajectory::per_bead;
 use granclust_analysis::{
-    Criteria, CriteriaAccumulator, CriteriaConfig, Frame, State, Walls, frame_slot, is_caged,
-    local_packing_fractions, voronoi_volumes,
+    Criteria, CriteriaConfig, Frame, FrameRefusal, Placed, State, Trajectory, TrajectoryCriteria,
+    Walls,
 };
 use serde::Serialize;
 
@@ -127,15 +128,18 @@ struct Last {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cfg = check_args(&args)?;
     let files = dump::dump_files(&args.file).map_err(bad_input)?;
-    let cell = [
-        args.cell_x_mm * MM,
-        args.cell_y_mm * MM,
-        args.cell_z_mm * MM,
-    ];
-    let (amplitude, theta) = (args.amplitude_mm * MM, args.phase_pi * std::f64::consts::PI);
     let frames = args.frames_per_period;
-    let mut acc = CriteriaAccumulator::new(cfg.clone()).map_err(bad_input)?;
-    let (mut read, mut skipped, mut previous) = (0usize, 0usize, None::<f64>);
+    let mut trajectory = TrajectoryCriteria::new(Trajectory {
+        config: cfg.clone(),
+        cell: [args.cell_x_mm, args.cell_y_mm, args.cell_z_mm].map(granclust_cell::mm_to_m),
+        amplitude: granclust_cell::mm_to_m(args.amplitude_mm),
+        frequency: args.frequency_hz,
+        phase_shift: granclust_cell::pi_to_rad(args.phase_pi),
+        transient_periods: args.transient_periods,
+        phase_tolerance: args.phase_tolerance,
+    })
+    .map_err(bad_input)?;
+    let mut read = 0usize;
     let mut last: Option<Last> = None;
     for item in dump::open(&args.file).map_err(bad_input)? {
         let mut d = item.map_err(bad_input)?;
@@ -154,72 +158,52 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 )));
             }
         };
-        if let Some(p) = previous
-            && t.partial_cmp(&p) != Some(std::cmp::Ordering::Greater)
-        {
-            return Err(bad_input(format!(
-                "{here}: non-monotonic time: t = {t} s does not come after the previous frame's t = {p} s \
-                 (frames must be in increasing time; for a glob, files are sorted by the last number in their name)"
-            )));
-        }
-        previous = Some(t);
-        let slot = frame_slot(
-            t,
-            args.frequency_hz,
-            frames,
-            args.transient_periods,
-            args.phase_tolerance,
-        )
-        .map_err(|distance| {
-            bad_input(format!(
-                "{here}: t = {t} s is {distance:.4} frame intervals away from the frame grid (allowed: {}); frames must be \
-                 taken every 1/(F × frames) = {:.6e} s: check --frequency-hz, --frames-per-period and --timestep, \
-                 or raise --phase-tolerance",
-                args.phase_tolerance,
-                1.0 / (args.frequency_hz * frames as f64)
-            ))
-        })?;
-        let Some((period, phase)) = slot else {
-            skipped += 1;
-            continue;
-        };
         scale_lengths(&mut d, args.length_unit_m);
         let radius = match &d.radius {
             Some(r) => r.clone(),
             None => vec![args.radius_mm * MM; d.len()],
         };
-        let walls = Walls::piston_law(t, cell, amplitude, args.frequency_hz, theta);
-        let frame = Frame {
-            time: t,
-            x: &d.x,
-            y: &d.y,
-            z: &d.z,
-            radius: &radius,
-            walls,
-        };
-        acc.add_frame(period, phase, &frame).map_err(|e| {
-            bad_input(format!(
-                "{here}, t = {t} s, period {period}, phase {phase}: {e}"
-            ))
+        let placed = trajectory.add(t, &d.x, &d.y, &d.z, &radius).map_err(|refusal| {
+            bad_input(match refusal {
+                FrameRefusal::NotMonotonic { previous, .. } => format!(
+                    "{here}: non-monotonic time: t = {t} s does not come after the previous frame's t = {previous} s \
+                     (frames must be in increasing time; for a glob, files are sorted by the last number in their name)"
+                ),
+                FrameRefusal::OffGrid { distance, .. } => format!(
+                    "{here}: t = {t} s is {distance:.4} frame intervals away from the frame grid (allowed: {}); frames must be \
+                     taken every 1/(F × frames) = {:.6e} s: check --frequency-hz, --frames-per-period and --timestep, \
+                     or raise --phase-tolerance",
+                    args.phase_tolerance,
+                    1.0 / (args.frequency_hz * frames as f64)
+                ),
+                FrameRefusal::Frame {
+                    period,
+                    phase,
+                    error,
+                } => format!("{here}, t = {t} s, period {period}, phase {phase}: {error}"),
+            })
         })?;
-        last = Some(Last {
-            dump: d,
-            time: t,
-            walls,
-            radius,
-        });
+        if let Placed::Analysed { walls, .. } = placed {
+            last = Some(Last {
+                dump: d,
+                time: t,
+                walls,
+                radius,
+            });
+        }
     }
+    let skipped = trajectory.skipped();
     let Some(last) = last else {
         return Err(bad_input(format!(
             "{}: no frame to analyse ({read} frames read, {skipped} in the {} transient periods)",
             args.file, args.transient_periods
         )));
     };
-    let criteria = acc.finish().map_err(|e| {
+    let criteria = trajectory.finish().map_err(|e| {
         bad_input(format!(
             "{}: {e} ({read} frames read, {skipped} skipped as transient, {} analysed)",
             args.file,
-            acc.frames()
+            trajectory.analysed()
         ))
     })?;
     // The files first, then the summary: a reader that closes stdout early (`| head`) ends
@@ -393,23 +377,21 @@ fn write_per_particle(path: &Path, last: &Last, threshold: f64) -> anyhow::Resul
         radius: &last.radius,
         walls: last.walls,
     };
-    let volumes = voronoi_volumes(&frame).map_err(|e| {
+    let (volumes, phi, caged) = per_bead(&frame, threshold).map_err(|e| {
         bad_input(format!(
             "{}: frame {} (TIMESTEP {}): {e}",
             d.file, d.index_in_file, d.timestep
         ))
     })?;
-    let phi = local_packing_fractions(&frame, &volumes);
     let mut text = String::from("id,voronoi_volume_m3,local_packing_fraction,caged\n");
     for i in 0..d.len() {
-        let caged = is_caged(last.radius[i], volumes[i], threshold);
         writeln!(
             text,
             "{},{:e},{},{}",
             d.id[i],
             volumes[i],
             phi[i],
-            u8::from(caged)
+            u8::from(caged[i])
         )?;
     }
     write_atomically(path, text.as_bytes())
@@ -488,7 +470,7 @@ mod tests {
     fn dump_and_direct(n: usize) -> (String, Criteria) {
         let a = args(Path::new("unused"), None);
         let cfg = check_args(&a).unwrap();
-        let mut acc = CriteriaAccumulator::new(cfg).unwrap();
+        let mut acc = granclust_analysis::CriteriaAccumulator::new(cfg).unwrap();
         let mut text = String::new();
         for k in 0..9u64 {
             let step = (k as f64 / (F * 3.0 * DT)).round() as u64;

@@ -103,13 +103,9 @@ impl PointComparison {
 
 /// Reads a dataset CSV written by `sweep collect`.
 pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, String> {
-    let mut reader =
-        csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    reader
-        .deserialize()
-        .enumerate()
-        .map(|(i, row)| row.map_err(|e| format!("{} row {}: {e}", path.display(), i + 1)))
-        .collect()
+    granclust_cell::dataset_csv::DatasetCsv::read(path)
+        .and_then(|csv| csv.deserialize())
+        .map_err(|e| e.to_string())
 }
 
 type Key = (usize, u64, u64);

@@ -12,6 +12,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use granclust_cell::dataset_csv::DatasetCsv;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -79,17 +80,19 @@ impl Oracle {
             path: path.display().to_string(),
             message,
         };
-        let mut reader = csv::Reader::from_path(path).map_err(|e| err(e.to_string()))?;
+        let csv = DatasetCsv::read(path).map_err(|e| err(e.message))?;
         let mut index: HashMap<[u64; 3], usize> = HashMap::new();
         let mut points = Vec::new();
         let (mut dm, mut pc) = (Vec::new(), Vec::new());
         let (mut gd, mut gp): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
-        for (line, row) in reader.deserialize::<Row>().enumerate() {
-            let r = row.map_err(|e| err(format!("row {}: {e}", line + 2)))?;
+        for row in csv.rows() {
+            let r: Row = row
+                .deserialize(csv.header())
+                .map_err(|e| err(format!("line {}: {e}", row.line)))?;
             let (Some(d), Some(p)) = (r.delta_min, r.phi_caged) else {
                 return Err(err(format!(
-                    "row {}: delta_min or phi_caged is empty; the oracle needs both criteria",
-                    line + 2
+                    "line {}: delta_min or phi_caged is empty; the oracle needs both criteria",
+                    row.line
                 )));
             };
             let key = [

@@ -9,9 +9,18 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use granclust_cell::dataset_csv::{CsvError, DatasetCsv};
 use serde::{Deserialize, Serialize};
 
 use crate::{Criterion, MlError};
+
+/// A dataset CSV that the one reader ([`granclust_cell::dataset_csv`]) could not read.
+fn csv_error(e: CsvError) -> MlError {
+    MlError::Csv {
+        path: e.path,
+        message: e.message,
+    }
+}
 
 /// Names of the three inputs, in the order of [`Table::x`].
 pub const FEATURES: [&str; 3] = granclust_cell::AXIS_NAMES;
@@ -87,20 +96,9 @@ impl Table {
 
     /// Parses CSV bytes; `path` is used in messages only.
     pub fn from_csv_bytes(path: &Path, bytes: &[u8]) -> Result<Table, MlError> {
-        let csv_err = |e: csv::Error| MlError::Csv {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        };
-        let mut reader = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .from_reader(bytes);
-        let header: Vec<String> = reader
-            .headers()
-            .map_err(csv_err)?
-            .iter()
-            .map(str::to_string)
-            .collect();
-        let col = |name: &str| header.iter().position(|h| h == name);
+        let csv = DatasetCsv::from_bytes(path, bytes).map_err(csv_error)?;
+        let header = csv.columns();
+        let col = |name: &str| csv.column(name);
         let schema = if col("n_particles").is_some() || col("N").is_none() {
             Schema::Dataset
         } else {
@@ -135,10 +133,10 @@ impl Table {
         // must hold one value: runs of two physics are two datasets, never one study.
         let physics_col = col("physics");
         let mut physics: Option<(String, usize)> = None;
-        for (r, record) in reader.records().enumerate() {
-            let record = record.map_err(csv_err)?;
+        for record in csv.rows() {
+            let r = record.row - 1;
             if let Some(c) = physics_col {
-                let here = record.get(c).unwrap_or("").to_string();
+                let here = record.text(c).to_string();
                 match &physics {
                     None => physics = Some((here, r + 1)),
                     Some((first, first_row)) if *first != here => {
@@ -163,10 +161,9 @@ impl Table {
                     Some(_) => {}
                 }
             }
-            let row = r + 1;
-            let line = record.position().map_or(row + 1, |p| p.line() as usize);
+            let (row, line) = (record.row, record.line);
             let cell = |c: usize| -> Result<f64, MlError> {
-                let raw = record.get(c).unwrap_or("");
+                let raw = record.text(c);
                 let bad = |why: &str| MlError::BadCell {
                     path: path.to_path_buf(),
                     row,
@@ -194,7 +191,7 @@ impl Table {
                 row,
                 line,
                 column: header[c].clone(),
-                value: record.get(c).unwrap_or("").to_string(),
+                value: record.text(c).to_string(),
                 why: why.to_string(),
             };
             if n < 1.0 {
@@ -213,7 +210,7 @@ impl Table {
             for (k, (crit, label_col)) in labels.iter().enumerate() {
                 let t = cell(idx[3 + k])?;
                 if let Some(lc) = label_col {
-                    let raw = record.get(*lc).unwrap_or("").to_ascii_lowercase();
+                    let raw = record.text(*lc).to_ascii_lowercase();
                     let label = match raw.as_str() {
                         "1" | "1.0" | "cluster" | "true" => Some(true),
                         "0" | "0.0" | "gas" | "false" => Some(false),
@@ -437,19 +434,8 @@ impl NoiseFloor {
 pub fn read_points(path: impl AsRef<Path>) -> Result<Vec<[f64; 3]>, MlError> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(|e| MlError::io(path, e))?;
-    let csv_err = |e: csv::Error| MlError::Csv {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(bytes.as_slice());
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(csv_err)?
-        .iter()
-        .map(str::to_string)
-        .collect();
+    let csv = DatasetCsv::from_bytes(path, &bytes).map_err(csv_error)?;
+    let header = csv.columns();
     let idx: Vec<Option<usize>> = FEATURES
         .iter()
         .map(|f| header.iter().position(|h| h == f))
@@ -467,14 +453,12 @@ pub fn read_points(path: impl AsRef<Path>) -> Result<Vec<[f64; 3]>, MlError> {
         });
     }
     let mut points = Vec::new();
-    for (r, record) in reader.records().enumerate() {
-        let record = record.map_err(csv_err)?;
-        let row = r + 1;
-        let line = record.position().map_or(row + 1, |p| p.line() as usize);
+    for record in csv.rows() {
+        let (row, line) = (record.row, record.line);
         let mut p = [0.0; 3];
         for (k, i) in idx.iter().enumerate() {
             let c = i.unwrap_or(0);
-            let raw = record.get(c).unwrap_or("");
+            let raw = record.text(c);
             let v: f64 = raw.parse().map_err(|_| MlError::BadCell {
                 path: path.to_path_buf(),
                 row,

@@ -1,8 +1,11 @@
 //! The dataset CSV (`granclust sweep collect`): the rows the phase maps and the dataset card need,
-//! columns found by header name, empty cells read as NaN.
+//! read by the one dataset-CSV reader ([`granclust_cell::dataset_csv`]), columns found by header
+//! name, empty cells read as NaN.
 
 use std::collections::BTreeMap;
 use std::path::Path;
+
+use granclust_cell::dataset_csv::DatasetCsv;
 
 use crate::ReportError;
 
@@ -41,16 +44,11 @@ pub struct DatasetRow {
 /// Reads the rows of a dataset CSV; `n_particles`, `amplitude_mm` and `phase_shift_pi` are required
 /// (or `N`, `A`, `theta` in radians for the synthetic reference sets).
 pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_path(path)
-        .map_err(|e| ReportError::parse(path, e))?;
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(|e| ReportError::parse(path, e))?
-        .iter()
-        .map(|h| h.trim().to_string())
-        .collect();
+    let csv = DatasetCsv::read(path).map_err(|e| match e.io {
+        Some(io) => ReportError::io(path, io),
+        None => ReportError::parse(path, e.message),
+    })?;
+    let header = csv.columns();
     let col = |name: &str| header.iter().position(|h| h == name);
     let need = |name: &str| {
         col(name).ok_or_else(|| {
@@ -84,13 +82,8 @@ pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
     .map(col);
     let cv = col("version");
     let mut rows = Vec::new();
-    for (k, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| ReportError::parse(path, e))?;
-        let num = |c: Option<usize>| {
-            c.and_then(|c| record.get(c))
-                .and_then(|s| s.trim().parse::<f64>().ok())
-                .unwrap_or(f64::NAN)
-        };
+    for record in csv.rows() {
+        let num = |c: Option<usize>| c.and_then(|c| record.number(c)).unwrap_or(f64::NAN);
         let row = DatasetRow {
             n_particles: num(Some(cn)),
             amplitude_mm: num(Some(ca)),
@@ -103,7 +96,7 @@ pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
             transient: num(opt[4]),
             frames_per_period: num(opt[5]),
             wall_seconds: num(opt[6]),
-            version: cv.and_then(|c| record.get(c)).unwrap_or("").to_string(),
+            version: cv.map_or("", |c| record.text(c)).to_string(),
         };
         if !(row.n_particles.is_finite()
             && row.amplitude_mm.is_finite()
@@ -111,7 +104,7 @@ pub fn read_dataset(path: &Path) -> Result<Vec<DatasetRow>, ReportError> {
         {
             return Err(ReportError::parse(
                 path,
-                format!("data row {}: N, A or θ/π is not a number", k + 1),
+                format!("data row {}: N, A or θ/π is not a number", record.row),
             ));
         }
         rows.push(row);

@@ -22,7 +22,51 @@ use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
-use crate::AnalysisError;
+/// Why a dump could not be read: names the file, and the frame and line where known.
+#[derive(Debug)]
+pub enum DumpError {
+    /// The text is not a dump as described above.
+    Dump {
+        /// The dump file.
+        file: String,
+        /// 0-based index of the frame in the file.
+        frame: usize,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An I/O error, with the file it concerns.
+    Io {
+        /// The file.
+        file: String,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+}
+
+impl std::fmt::Display for DumpError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Dump {
+                file,
+                frame,
+                line,
+                reason,
+            } => write!(f, "{file}: frame {frame} (line {line}): {reason}"),
+            Self::Io { file, source } => write!(f, "{file}: {source}"),
+        }
+    }
+}
+
+impl std::error::Error for DumpError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Io { source, .. } => Some(source),
+            Self::Dump { .. } => None,
+        }
+    }
+}
 
 /// One frame of a dump.
 #[derive(Clone, Debug, PartialEq)]
@@ -83,14 +127,14 @@ const PREALLOCATED_ATOMS: usize = 1 << 16;
 
 impl DumpReader<BufReader<File>> {
     /// Opens a dump file.
-    pub fn open(path: &Path) -> Result<Self, AnalysisError> {
-        let file = File::open(path).map_err(|source| AnalysisError::Io {
+    pub fn open(path: &Path) -> Result<Self, DumpError> {
+        let file = File::open(path).map_err(|source| DumpError::Io {
             file: path.display().to_string(),
             source,
         })?;
         let bytes = file.metadata().ok().map(|m| m.len());
         if bytes.is_some_and(|_| path.is_dir()) {
-            return Err(AnalysisError::Io {
+            return Err(DumpError::Io {
                 file: path.display().to_string(),
                 source: std::io::Error::new(
                     std::io::ErrorKind::IsADirectory,
@@ -164,8 +208,8 @@ impl<R: BufRead> DumpReader<R> {
         }
     }
 
-    fn err(&self, reason: impl Into<String>) -> AnalysisError {
-        AnalysisError::Dump {
+    fn err(&self, reason: impl Into<String>) -> DumpError {
+        DumpError::Dump {
             file: self.file.clone(),
             frame: self.frame,
             line: self.line,
@@ -174,7 +218,7 @@ impl<R: BufRead> DumpReader<R> {
     }
 
     /// Next line into `self.buf` (trimmed at the end); `false` at end of file.
-    fn next_line(&mut self) -> Result<bool, AnalysisError> {
+    fn next_line(&mut self) -> Result<bool, DumpError> {
         self.buf.clear();
         match self.reader.read_line(&mut self.buf) {
             Ok(0) => Ok(false),
@@ -184,7 +228,7 @@ impl<R: BufRead> DumpReader<R> {
                 self.buf.truncate(trimmed);
                 Ok(true)
             }
-            Err(source) => Err(AnalysisError::Io {
+            Err(source) => Err(DumpError::Io {
                 file: self.file.clone(),
                 source,
             }),
@@ -192,7 +236,7 @@ impl<R: BufRead> DumpReader<R> {
     }
 
     /// Next line, an error naming `what` at end of file.
-    fn expect_line(&mut self, what: &str) -> Result<(), AnalysisError> {
+    fn expect_line(&mut self, what: &str) -> Result<(), DumpError> {
         if self.next_line()? {
             Ok(())
         } else {
@@ -200,18 +244,14 @@ impl<R: BufRead> DumpReader<R> {
         }
     }
 
-    fn parse_value<T: std::str::FromStr>(
-        &self,
-        text: &str,
-        what: &str,
-    ) -> Result<T, AnalysisError> {
+    fn parse_value<T: std::str::FromStr>(&self, text: &str, what: &str) -> Result<T, DumpError> {
         text.trim()
             .parse()
             .map_err(|_| self.err(format!("cannot read {what} from {text:?}")))
     }
 
     /// Reads the next frame; `Ok(None)` at a clean end of file.
-    pub fn next_frame(&mut self) -> Result<Option<DumpFrame>, AnalysisError> {
+    pub fn next_frame(&mut self) -> Result<Option<DumpFrame>, DumpError> {
         if self.done {
             return Ok(None);
         }
@@ -302,7 +342,7 @@ impl<R: BufRead> DumpReader<R> {
         n: usize,
         columns: &Columns,
         first_line: usize,
-    ) -> Result<DumpFrame, AnalysisError> {
+    ) -> Result<DumpFrame, DumpError> {
         // Each atom line holds `columns.count` values, each at least one byte and a separator.
         let min_bytes = (n as u64).saturating_mul(2 * columns.count as u64);
         if let Some(bytes) = self.bytes
@@ -341,7 +381,7 @@ impl<R: BufRead> DumpReader<R> {
                 );
                 return Err(self.err(reason));
             }
-            let num = |i: usize, what: &str| -> Result<f64, AnalysisError> {
+            let num = |i: usize, what: &str| -> Result<f64, DumpError> {
                 fields[i].parse::<f64>().map_err(|_| {
                     self.err(format!(
                         "TIMESTEP {timestep}, atom line {}: cannot read {what} from {:?}",
@@ -393,7 +433,7 @@ impl<R: BufRead> DumpReader<R> {
 }
 
 impl<R: BufRead> Iterator for DumpReader<R> {
-    type Item = Result<DumpFrame, AnalysisError>;
+    type Item = Result<DumpFrame, DumpError>;
 
     fn next(&mut self) -> Option<Self::Item> {
         match self.next_frame() {
@@ -410,15 +450,28 @@ impl<R: BufRead> Iterator for DumpReader<R> {
 /// The files a dump argument names: the file itself when it exists, else the matches of the
 /// glob pattern, sorted by the last run of digits in the file name (LIGGGHTS `tag.dump.<step>`:
 /// numeric, not lexicographic, order), then by name. An error when nothing matches.
-pub fn dump_files(pattern: &str) -> Result<Vec<PathBuf>, AnalysisError> {
+pub fn dump_files(pattern: &str) -> Result<Vec<PathBuf>, DumpError> {
     let path = Path::new(pattern);
     if path.is_file() {
         return Ok(vec![path.to_path_buf()]);
     }
-    let no_file = |reason: String| AnalysisError::Io {
+    let no_file = |reason: String| DumpError::Io {
         file: pattern.to_string(),
         source: std::io::Error::new(std::io::ErrorKind::NotFound, reason),
     };
+    if path.is_dir() {
+        let glob = path.join("*.dump");
+        return Err(DumpError::Io {
+            file: pattern.to_string(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                format!(
+                    "is a folder, not a dump file: pass its dumps as a glob in quotes, e.g. '{}'",
+                    glob.display()
+                ),
+            ),
+        });
+    }
     let paths = glob::glob(pattern)
         .map_err(|e| no_file(format!("not a file and not a valid glob pattern: {e}")))?;
     let mut files: Vec<PathBuf> = paths
@@ -453,7 +506,7 @@ pub struct DumpFrames {
 }
 
 /// Opens a dump argument: one file, or a glob of files ([`dump_files`]).
-pub fn open(pattern: &str) -> Result<DumpFrames, AnalysisError> {
+pub fn open(pattern: &str) -> Result<DumpFrames, DumpError> {
     Ok(DumpFrames {
         files: dump_files(pattern)?.into_iter(),
         current: None,
@@ -462,7 +515,7 @@ pub fn open(pattern: &str) -> Result<DumpFrames, AnalysisError> {
 }
 
 impl Iterator for DumpFrames {
-    type Item = Result<DumpFrame, AnalysisError>;
+    type Item = Result<DumpFrame, DumpError>;
 
     fn next(&mut self) -> Option<Self::Item> {
         if self.failed {
@@ -494,6 +547,19 @@ impl Iterator for DumpFrames {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_folder_is_named_as_one_with_the_glob_of_its_dumps() {
+        let dir = tempfile::tempdir().unwrap();
+        let arg = dir.path().display().to_string();
+        let e = dump_files(&arg).unwrap_err().to_string();
+        assert!(
+            e.contains("is a folder, not a dump file")
+                && e.contains(&format!("'{}'", dir.path().join("*.dump").display())),
+            "{e}"
+        );
+        assert!(!e.contains("no such file"), "{e}");
+    }
 
     const TWO_FRAMES: &str = "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n-0.02 0.02\n-0.015 0.015\n-0.015 0.015\n\
 ITEM: ATOMS x id y z\n0.001 7 0.002 0.003\n-0.001 3 0.0 0.1e-2\n\
