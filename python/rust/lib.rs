@@ -13,6 +13,7 @@ use granclust_analysis::{
     voronoi_volumes as tessellate,
 };
 use granclust_dataset::RunConfig;
+use granclust_dataset::grid::Physics;
 use granclust_dataset::run::{RunError, RunOptions, run_point_with};
 use granclust_ml::bundle::{Bundle, Predictor};
 use numpy::{
@@ -393,6 +394,30 @@ fn piston_positions(
     granclust_cell::piston::positions(lx, amplitude, frequency, phase_shift, t)
 }
 
+/// The run config `config_json` with the physics `physics_json` (the keys of a grid's
+/// `[physics]` table, as JSON) applied as `simulate --physics` applies it: the config's frequency
+/// and overlap limit stand where the table names none.
+#[pyfunction]
+fn with_physics(config_json: &str, physics_json: &str) -> PyResult<String> {
+    let cfg: RunConfig = serde_json::from_str(config_json).map_err(value_error)?;
+    let mut table: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(physics_json).map_err(value_error)?;
+    table
+        .entry("frequency_hz")
+        .or_insert(cfg.frequency_hz.into());
+    table
+        .entry("max_overlap_fraction")
+        .or_insert(cfg.max_overlap_fraction.into());
+    let physics: Physics =
+        serde_json::from_value(serde_json::Value::Object(table)).map_err(|e| {
+            value_error(format!(
+                "physics: {e}; the keys are frequency_hz, gravity, max_overlap_fraction, material, \
+             cell and contact (SI units), as in a grid's [physics] table"
+            ))
+        })?;
+    serde_json::to_string(&physics.apply_to(cfg)).map_err(value_error)
+}
+
 #[pymodule]
 fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(version, m)?)?;
@@ -402,6 +427,7 @@ fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(criteria, m)?)?;
     m.add_function(wrap_pyfunction!(amplitude_refusal, m)?)?;
     m.add_function(wrap_pyfunction!(piston_positions, m)?)?;
+    m.add_function(wrap_pyfunction!(with_physics, m)?)?;
     m.add("CELL_MM", granclust_cell::CELL_MM.to_vec())?;
     m.add("BEAD_DIAMETER_MM", granclust_cell::BEAD_DIAMETER_M * 1e3)?;
     m.add("AXIS_NAMES", granclust_cell::AXIS_NAMES.to_vec())?;

@@ -6,6 +6,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use granclust_dataset::grid::Physics;
 use granclust_dataset::{RunConfig, RunError, RunOptions, RunRecord, run_point_with};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -95,10 +96,50 @@ pub struct Args {
     /// Do not draw the progress bar.
     #[arg(long)]
     quiet: bool,
+    /// The run's physics from the `[physics]` table of this TOML file, as grids and explore
+    /// specs take it (frequency_hz, gravity, max_overlap_fraction, material.*, cell.*,
+    /// contact.*; a file of the table's keys alone also reads). Its frequency_hz and
+    /// max_overlap_fraction replace --frequency-hz and --max-overlap.
+    #[arg(long, value_name = "FILE.toml")]
+    physics: Option<PathBuf>,
+    /// One key of the `[physics]` table, on top of --physics: e.g.
+    /// `--set material.shear_modulus=1.923e6`, `--set frequency_hz=30` (repeatable; the value
+    /// in TOML, a bare word as a string).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
 }
 
 impl Args {
-    fn run_config(&self) -> RunConfig {
+    /// The run's physics: `--physics` and `--set` over the flags.
+    fn physics(&self) -> anyhow::Result<Physics> {
+        let text = match &self.physics {
+            None => None,
+            Some(p) => Some(
+                std::fs::read_to_string(p)
+                    .map_err(|e| bad_input(format!("--physics {}: {e}", p.display())))?,
+            ),
+        };
+        let source = self
+            .physics
+            .as_ref()
+            .map_or_else(|| "--set".to_string(), |p| p.display().to_string());
+        Physics::from_table(
+            text.as_deref(),
+            &source,
+            &self.sets,
+            &[
+                ("frequency_hz", self.frequency_hz),
+                ("max_overlap_fraction", self.max_overlap),
+            ],
+        )
+        .map_err(bad_input)
+    }
+
+    fn run_config(&self) -> anyhow::Result<RunConfig> {
+        Ok(self.physics()?.apply_to(self.flags_config()))
+    }
+
+    fn flags_config(&self) -> RunConfig {
         RunConfig {
             n_particles: self.particles,
             amplitude_mm: self.amplitude_mm,
@@ -153,7 +194,7 @@ impl AtomicFile {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let cfg = args.run_config();
+    let cfg = args.run_config()?;
     crate::checks::count("--threads", args.threads, true)?;
     // Check and open outputs first: a bad path fails before hours of computing.
     if let Some(p) = &args.out {

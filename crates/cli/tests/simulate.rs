@@ -145,3 +145,131 @@ fn simulate_bad_input_exits_2_names_the_value_and_writes_nothing() {
         );
     }
 }
+
+/// A record's fields that say what the run cost, not what it computed.
+const COST: [&str; 4] = [
+    "wall_seconds",
+    "criteria_seconds",
+    "particle_steps_per_second",
+    "host",
+];
+
+fn without_cost(mut record: serde_json::Value) -> serde_json::Value {
+    let map = record.as_object_mut().expect("a record is an object");
+    map.retain(|k, _| !COST.contains(&k.as_str()) && !k.starts_with("cost"));
+    record
+}
+
+/// `simulate --set material.shear_modulus=…` (and the same key in a `--physics` file) gives the
+/// record of the one-point grid with that material, field for field but the cost: a single run of
+/// any physics needs no grid.
+#[test]
+fn simulate_with_set_physics_equals_the_one_point_grid_with_that_material() {
+    let dir = tempfile::tempdir().unwrap();
+    let quick = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/quick.toml"),
+    )
+    .unwrap();
+    let grid = quick
+        .replace("n_particles = [200, 400]", "n_particles = [200]")
+        .replace("amplitude_mm = [2.0, 3.0]", "amplitude_mm = [2.0]")
+        .replace(
+            "[physics]\nfrequency_hz = 15.0",
+            "[physics]\nfrequency_hz = 15.0\nmaterial = { shear_modulus = 1.923e6 }",
+        );
+    assert!(grid.contains("shear_modulus") && grid.contains("n_particles = [200]"));
+    let grid_path = dir.path().join("one.toml");
+    std::fs::write(&grid_path, &grid).unwrap();
+    let sweep = dir.path().join("s");
+    for args in [
+        vec!["sweep", "plan", "--grid", grid_path.to_str().unwrap()],
+        vec!["sweep", "run", "--jobs", "1", "--no-progress"],
+    ] {
+        let out = granclust()
+            .args(&args)
+            .arg("--dir")
+            .arg(&sweep)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let point = read_json(&sweep.join("points").join("00000.json"));
+    let expected = without_cost(point["record"].clone());
+    let seed = expected["config"]["seed"].as_u64().unwrap().to_string();
+    let physics_file = dir.path().join("physics.toml");
+    std::fs::write(
+        &physics_file,
+        "[physics]\nmaterial = { shear_modulus = 1.923e6 }\n",
+    )
+    .unwrap();
+    for physics in [
+        vec![
+            "--set".to_string(),
+            "material.shear_modulus=1.923e6".to_string(),
+        ],
+        vec!["--physics".to_string(), physics_file.display().to_string()],
+    ] {
+        let run_json = dir.path().join("run.json");
+        let out = granclust()
+            .args([
+                "simulate",
+                "--particles",
+                "200",
+                "--amplitude-mm",
+                "2",
+                "--phase-pi",
+                "1",
+                "--periods",
+                "3",
+                "--transient",
+                "1",
+                "--frames-per-period",
+                "12",
+                "--caging-every",
+                "1",
+                "--threads",
+                "1",
+                "--quiet",
+                "--seed",
+                &seed,
+            ])
+            .args(&physics)
+            .arg("--out")
+            .arg(&run_json)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{physics:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let got = without_cost(read_json(&run_json));
+        assert_eq!(got["config"], expected["config"], "{physics:?}");
+        assert_eq!(got, expected, "{physics:?}");
+    }
+}
+
+/// An unknown key of the physics table is bad input naming the key and the table's keys.
+#[test]
+fn simulate_set_of_an_unknown_key_exits_2_naming_the_keys() {
+    let out = granclust()
+        .args([
+            "simulate",
+            "--particles",
+            "10",
+            "--periods",
+            "2",
+            "--transient",
+            "1",
+        ])
+        .args(["--quiet", "--set", "material.shear=1e6"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("shear") && err.contains("material.*"), "{err}");
+}

@@ -394,11 +394,10 @@ impl Explore {
     /// The run config at a point (N, A, θ/π) with plan index `index`.
     pub fn config(&self, point: &[f64], index: usize) -> RunConfig {
         let s = &self.spec;
-        RunConfig {
+        s.physics.apply_to(RunConfig {
             n_particles: point[0].round() as usize,
             amplitude_mm: point[1],
             phase_shift_pi: point[2],
-            frequency_hz: s.physics.frequency_hz,
             periods: s.protocol.periods,
             transient: s.protocol.transient,
             frames_per_period: s.protocol.frames_per_period,
@@ -408,12 +407,8 @@ impl Explore {
             },
             seed: point_seed(s.seeds.base, index, 0),
             caging_every: s.protocol.caging_every,
-            gravity: s.physics.gravity,
-            max_overlap_fraction: s.physics.max_overlap_fraction,
-            material: s.physics.material.clone(),
-            cell: s.physics.cell.clone(),
-            contact: s.physics.contact,
-        }
+            ..RunConfig::default()
+        })
     }
 
     /// The noise prior of each criterion, in the order of `criteria`.

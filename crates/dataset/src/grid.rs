@@ -262,6 +262,88 @@ pub struct Physics {
 }
 
 impl Physics {
+    /// The run `cfg` with this physics (frequency, gravity, overlap limit, material, cell,
+    /// contact law): how a grid, an explore spec, `simulate --physics` and Python's
+    /// `simulate(physics=...)` give a run its physics.
+    pub fn apply_to(&self, cfg: RunConfig) -> RunConfig {
+        RunConfig {
+            frequency_hz: self.frequency_hz,
+            gravity: self.gravity,
+            max_overlap_fraction: self.max_overlap_fraction,
+            material: self.material.clone(),
+            cell: self.cell.clone(),
+            contact: self.contact,
+            ..cfg
+        }
+    }
+
+    /// The `[physics]` table of a TOML text (a grid, an explore spec, or a file holding only
+    /// the table, with or without the `[physics]` header), then each `KEY=VALUE` of `sets`
+    /// (a key of the table, dotted: `material.shear_modulus=1.923e6`, `frequency_hz=30`,
+    /// `contact.damping="viscoelastic_tensile"`; the value in TOML) on top, then the `defaults`
+    /// (e.g. the command line's `frequency_hz`) for the keys neither names. `source` names the
+    /// file in errors.
+    pub fn from_table(
+        text: Option<&str>,
+        source: &str,
+        sets: &[String],
+        defaults: &[(&str, f64)],
+    ) -> Result<Self, GridError> {
+        let parse = |message: String| GridError::Parse {
+            path: source.to_string(),
+            message,
+        };
+        let mut table = match text {
+            None => toml::Table::new(),
+            Some(t) => {
+                let mut whole: toml::Table = t
+                    .parse()
+                    .map_err(|e: toml::de::Error| parse(e.to_string()))?;
+                match whole.remove("physics") {
+                    Some(toml::Value::Table(p)) => p,
+                    Some(_) => return Err(parse("`physics` is not a table".into())),
+                    // A file of the table's keys alone, without the header.
+                    None => whole,
+                }
+            }
+        };
+        for set in sets {
+            let (key, value) = set.split_once('=').ok_or_else(|| {
+                parse(format!(
+                    "--set {set}: give KEY=VALUE, e.g. material.shear_modulus=1.923e6"
+                ))
+            })?;
+            let value: toml::Value =
+                toml::from_str::<toml::Table>(&format!("v = {}", value.trim()))
+                    .ok()
+                    .and_then(|mut t| t.remove("v"))
+                    // A bare word is a string: contact.damping=viscoelastic_tensile.
+                    .unwrap_or_else(|| toml::Value::String(value.trim().to_string()));
+            let parts: Vec<&str> = key.trim().split('.').collect();
+            let mut at = &mut table;
+            for part in &parts[..parts.len() - 1] {
+                let next = at
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                at = next
+                    .as_table_mut()
+                    .ok_or_else(|| parse(format!("--set {set}: physics.{part} is not a table")))?;
+            }
+            at.insert(parts[parts.len() - 1].to_string(), value);
+        }
+        for (key, value) in defaults {
+            table
+                .entry(key.to_string())
+                .or_insert(toml::Value::Float(*value));
+        }
+        Physics::deserialize(toml::Value::Table(table)).map_err(|e| {
+            parse(format!(
+                "[physics]: {e}; the keys are frequency_hz, gravity, max_overlap_fraction, \
+                 material.*, cell.* and contact.* (SI units)"
+            ))
+        })
+    }
+
     /// Whether the material and the cell are SPEC §1's (the grid's own N and A checks assume
     /// them; otherwise the engine's checks decide).
     pub fn is_reference_cell(&self) -> bool {
@@ -429,11 +511,10 @@ impl Grid {
                 index,
                 grid_index,
                 replica,
-                config: RunConfig {
+                config: spec.physics.apply_to(RunConfig {
                     n_particles: n_particles[i_n],
                     amplitude_mm: amplitude_mm[i_a],
                     phase_shift_pi: phase_shift_pi[i_t],
-                    frequency_hz: spec.physics.frequency_hz,
                     periods: spec.protocol.periods,
                     transient: spec.protocol.transient,
                     frames_per_period: spec.protocol.frames_per_period,
@@ -443,12 +524,8 @@ impl Grid {
                     },
                     seed: point_seed(base, grid_index, replica),
                     caging_every: spec.protocol.caging_every,
-                    gravity: spec.physics.gravity,
-                    max_overlap_fraction: spec.physics.max_overlap_fraction,
-                    material: spec.physics.material.clone(),
-                    cell: spec.physics.cell.clone(),
-                    contact: spec.physics.contact,
-                },
+                    ..RunConfig::default()
+                }),
             }
         };
 

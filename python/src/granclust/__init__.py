@@ -70,6 +70,7 @@ def simulate(
     caging_every=10,
     max_overlap=0.10,
     frames_every=0,
+    physics=None,
 ):
     """One DEM run with the criteria computed live, as `granclust simulate` (same options, same
     defaults). Returns the run record as a dict: `delta_min`, `phi_caged`, `state_ks`,
@@ -79,7 +80,9 @@ def simulate(
     overlap)... With `frames_every` = K > 0 it also holds `times` (F,) and `positions`
     (F, N, 3): the bead positions (m) of every K-th frame, transient included (the frames of
     `simulate --dump FILE --dump-every K`). The GIL is released while it runs; Ctrl-C raises
-    KeyboardInterrupt at the next frame."""
+    KeyboardInterrupt at the next frame. `physics` = a dict of the keys of a grid's `[physics]`
+    table (`{"material": {"shear_modulus": 1.923e6}}`, `{"frequency_hz": 30}`...), as
+    `simulate --physics FILE.toml` / `--set KEY=VALUE`."""
     cfg = dict(_DEFAULT_RUN)
     cfg.update(
         n_particles=int(n_particles),
@@ -96,7 +99,10 @@ def simulate(
     )
     if int(frames_every) < 0:
         raise ValueError(f"frames_every = {frames_every}: give 0 (no frames) or K >= 1")
-    text, times, frames = _granclust.simulate(json.dumps(cfg), int(threads), int(frames_every))
+    config_json = json.dumps(cfg)
+    if physics is not None:
+        config_json = _granclust.with_physics(config_json, json.dumps(dict(physics)))
+    text, times, frames = _granclust.simulate(config_json, int(threads), int(frames_every))
     record = _arrays(json.loads(text))
     if frames is not None:
         record["times"] = times
