@@ -30,11 +30,12 @@ fn version() -> &'static str {
     granclust_dataset::run::VERSION
 }
 
-/// The shipped model bundle and dataset of the repository this package was built from.
+/// The label of the shipped model bundle compiled in, and the shipped dataset of the
+/// repository this package was built from.
 #[pyfunction]
 fn shipped_paths() -> (&'static str, &'static str) {
     (
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/models"),
+        granclust_ml::bundle::SHIPPED_LABEL,
         concat!(env!("CARGO_MANIFEST_DIR"), "/../data/vipgran-693.csv"),
     )
 }
@@ -299,9 +300,17 @@ struct Models {
 #[pymethods]
 impl Models {
     #[new]
-    #[pyo3(signature = (path, model=None))]
-    fn new(path: &str, model: Option<&str>) -> PyResult<Self> {
-        let bundle = Bundle::open(path).map_err(value_error)?;
+    #[pyo3(signature = (path=None, model=None))]
+    fn new(path: Option<&str>, model: Option<&str>) -> PyResult<Self> {
+        // Without a path: the shipped bundle compiled in, as `predict`'s default, so that a
+        // wheel answers away from its clone.
+        let bundle = match path {
+            Some(p) => Bundle::open(p),
+            None => granclust_ml::bundle::shipped().ok_or_else(|| {
+                value_error("this build has no shipped bundle (built without data/models): give load_models(path)")
+            })?,
+        }
+        .map_err(value_error)?;
         let predictor = bundle.predictor(model).map_err(value_error)?;
         Ok(Self { bundle, predictor })
     }

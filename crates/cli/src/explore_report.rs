@@ -262,6 +262,8 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
         ),
         x_label: axis_label(&ex.domain.axes[kx].name),
         y_label: axis_label(&ex.domain.axes[ky].name),
+        // Counts (N) as integers, as the study's maps print them.
+        integer_axes: (ex.domain.axes[kx].integer, ex.domain.axes[ky].integer),
         xs,
         ys,
         panels,

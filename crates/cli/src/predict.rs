@@ -12,14 +12,6 @@ use crate::study::ml_error;
 
 /// The environment variable naming a bundle folder.
 pub const MODELS_ENV: &str = "GRANCLUST_MODELS";
-/// How `predict` names the shipped bundle compiled into the binary (`build.rs`: the
-/// repository's `data/models` when the binary was built).
-pub const BUILT_IN_LABEL: &str = "(built in: data/models)";
-
-/// The shipped bundle compiled in (`build.rs`).
-mod embedded {
-    include!(concat!(env!("OUT_DIR"), "/shipped_models.rs"));
-}
 
 /// Predict from a saved model bundle.
 #[derive(clap::Args, Debug)]
@@ -56,8 +48,8 @@ fn locate(flag: Option<PathBuf>) -> anyhow::Result<Bundle> {
         return Bundle::open(PathBuf::from(dir)).map_err(ml_error);
     }
     // The shipped bundle, compiled in: an installed binary answers wherever its clone is.
-    if !embedded::SHIPPED_FILES.is_empty() {
-        return Bundle::from_files(BUILT_IN_LABEL, embedded::SHIPPED_FILES).map_err(ml_error);
+    if let Some(bundle) = granclust_ml::bundle::shipped() {
+        return bundle.map_err(ml_error);
     }
     Err(bad_input(format!(
         "no model bundle: none given with --models, ${MODELS_ENV} is not set, and this binary was built without \

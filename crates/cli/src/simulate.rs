@@ -79,10 +79,10 @@ pub struct Args {
     /// (27 % with 5, 100 % with 1).
     #[arg(long, default_value_t = 10)]
     caging_every: u32,
-    /// Stop as unstable when an overlap exceeds this fraction of d (allowed: (0, 0.5]).
-    /// With Y = 5 MPa a head-on impact at ~1.4 m/s reaches 0.1 d: raise it for dilute,
-    /// strongly driven gases whose beads really move that fast.
-    #[arg(long, default_value_t = 0.10)]
+    /// Stop as unstable when an overlap exceeds this fraction of d (allowed: (0, 0.5]). The
+    /// default is every grid's (the shipped dataset's): with Y = 5 MPa a head-on impact at
+    /// ~1.4 m/s reaches 0.1 d, which dilute, strongly driven gases reach physically.
+    #[arg(long, default_value_t = granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION)]
     max_overlap: f64,
     /// Write LAMMPS-style text dump frames here (OVITO and `granclust analyze` read them).
     #[arg(long)]
@@ -269,11 +269,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let record = match result {
         Ok(r) => r,
         Err(RunError::Config(msg)) => return Err(bad_input(msg)),
+        Err(RunError::Io(e)) => return Err(dump_failed(args.dump.as_deref(), &e)),
         Err(e) => return Err(e.into()),
     };
     if let Some(w) = dump_writer {
         w.into_inner()
-            .map_err(|e| anyhow::anyhow!("flushing the dump: {e}"))?;
+            .map_err(|e| dump_failed(args.dump.as_deref(), e.error()))?;
     }
     if let Some(d) = dump {
         d.commit()?;
@@ -285,6 +286,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         eprintln!("wrote {}", args.out.as_ref().expect("set").display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A dump that could not be written: one message, naming the file (a full disk says "No space
+/// left on device" once).
+fn dump_failed(path: Option<&Path>, e: &std::io::Error) -> anyhow::Error {
+    match path {
+        Some(p) => anyhow::anyhow!("writing the dump {}: {e}", p.display()),
+        None => anyhow::anyhow!("writing the dump: {e}"),
+    }
 }
 
 fn print_summary(r: &RunRecord) {
@@ -309,4 +319,22 @@ fn print_summary(r: &RunRecord) {
         deg(r.phi_caged_phase),
         r.state_caging
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_disk_while_dumping_says_so_once_naming_the_dump() {
+        let full = std::io::Error::from_raw_os_error(28);
+        let e = dump_failed(Some(Path::new("runs/run.dump")), &full);
+        let text = format!("{e:#}");
+        assert_eq!(text.matches("No space left on device").count(), 1, "{text}");
+        assert!(text.contains("runs/run.dump"), "{text}");
+        // The run's own error, as a chain, says it once too.
+        let run = anyhow::Error::new(RunError::from(std::io::Error::from_raw_os_error(28)));
+        let text = format!("{run:#}");
+        assert_eq!(text.matches("No space left on device").count(), 1, "{text}");
+    }
 }

@@ -119,6 +119,19 @@ fn output_paths_are_checked_before_a_run_starts() {
         &["sweep", "plan", "--grid", "folder", "--dir", "s"],
         &["--grid folder", "is a folder"],
     );
+    // A folder given to analyze: said as such, with the glob of its dumps.
+    refused(
+        d.path(),
+        &[
+            "analyze",
+            "folder",
+            "--amplitude-mm",
+            "2",
+            "--phase-pi",
+            "1",
+        ],
+        &["folder", "is a folder, not a dump file", "'folder/*.dump'"],
+    );
     // Nothing was written by the refused commands.
     let left: Vec<_> = std::fs::read_dir(d.path().join("folder"))
         .unwrap()
@@ -185,4 +198,21 @@ fn version_names_the_commit_the_records_carry() {
         format!("granclust {}", granclust_dataset::version())
     );
     assert!(text.contains('+'), "{text}");
+}
+
+/// `report --run` of a shipped sweep point (a point file wraps its record) draws its report.
+#[test]
+fn report_of_a_shipped_sweep_point_reads_the_record_inside() {
+    let d = tempfile::tempdir().unwrap();
+    let point = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/sweeps/vipgran-693/points/00690.json")
+        .canonicalize()
+        .unwrap();
+    let (code, stderr) = granclust(
+        &["report", "--run", point.to_str().unwrap(), "--out", "r"],
+        d.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stderr.contains("profile"), "{stderr}");
+    assert!(d.path().join("r").join("index.html").is_file());
 }

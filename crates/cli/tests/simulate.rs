@@ -146,17 +146,18 @@ fn simulate_bad_input_exits_2_names_the_value_and_writes_nothing() {
     }
 }
 
-/// A record's fields that say what the run cost, not what it computed.
+/// A record's fields that say what the run cost and on what, not what it computed (the
+/// results do not depend on the thread count).
 const COST: [&str; 4] = [
     "wall_seconds",
     "criteria_seconds",
     "particle_steps_per_second",
-    "host",
+    "threads",
 ];
 
 fn without_cost(mut record: serde_json::Value) -> serde_json::Value {
     let map = record.as_object_mut().expect("a record is an object");
-    map.retain(|k, _| !COST.contains(&k.as_str()) && !k.starts_with("cost"));
+    map.retain(|k, _| !COST.contains(&k.as_str()) && !k.starts_with("host"));
     record
 }
 

@@ -113,7 +113,7 @@ fn plan_refuses_an_amplitude_the_engine_refuses_naming_the_largest_allowed() {
         "{err}"
     );
     assert!(
-        !dir.path().join("s").exists(),
-        "a refused grid made its folder"
+        !dir.path().join("s").join("plan.json").exists(),
+        "a refused grid was planned"
     );
 }

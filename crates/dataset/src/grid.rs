@@ -239,9 +239,8 @@ pub struct Physics {
     #[serde(default)]
     pub gravity: [f64; 3],
     /// Largest overlap, as a fraction of d, before a run stops as unstable.
-    /// Default: 0.10 (the engine's). See `data/README.md` for why the shipped
-    /// dataset raises it: with the soft Y = 5 MPa of SPEC §1, 0.1 d is reached by
-    /// a physical 1.4 m/s head-on impact.
+    /// Default: 0.25, the engine's and the shipped dataset's (see `data/README.md`: with the
+    /// soft Y = 5 MPa of SPEC §1, 0.1 d is reached by a physical 1.4 m/s head-on impact).
     #[serde(default = "default_max_overlap")]
     pub max_overlap_fraction: f64,
     /// Bead and wall material, SI units, e.g. `material = { diameter = 0.002, density =
@@ -1037,7 +1036,10 @@ mod tests {
     #[test]
     fn max_overlap_fraction_defaults_to_the_engine_and_is_range_checked() {
         let g = parse(SMALL).unwrap();
-        assert_eq!(g.points[0].config.max_overlap_fraction, 0.10);
+        assert_eq!(
+            g.points[0].config.max_overlap_fraction,
+            granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION
+        );
         let g = parse(&(SMALL.to_string() + "[physics]\nmax_overlap_fraction = 0.25\n")).unwrap();
         assert!(
             g.points

@@ -41,7 +41,7 @@ pub struct RunConfig {
     #[serde(default)]
     pub gravity: [f64; 3],
     /// Largest overlap, as a fraction of d, before a run stops as unstable.
-    /// Default: 0.10. With Y = 5 MPa a head-on impact reaches 0.1 d at about
+    /// Default: 0.25 (the engine's). With Y = 5 MPa a head-on impact reaches 0.1 d at about
     /// 1.4 m/s (bead–bead), which dilute gases at large A can reach physically.
     #[serde(default = "default_max_overlap_fraction")]
     pub max_overlap_fraction: f64,

@@ -47,12 +47,19 @@ pub enum RunError {
     /// The simulation became unstable or the analysis failed.
     #[error("{0}")]
     Failed(String),
-    /// Writing the trajectory dump failed.
+    /// Writing the trajectory dump failed. The message holds the I/O error's, so the error
+    /// names no source of its own (a full chain then says "No space left on device" once).
     #[error("writing the dump: {0}")]
-    Io(#[from] std::io::Error),
+    Io(std::io::Error),
     /// [`RunOptions::cancel`] was set (Ctrl-C in the Python package).
     #[error("cancelled after {0} frames")]
     Cancelled(u64),
+}
+
+impl From<std::io::Error> for RunError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
 }
 
 /// Options that change how a run is executed, not its result.

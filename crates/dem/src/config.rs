@@ -151,15 +151,17 @@ pub struct SimConfig {
     /// Verlet-list skin, in diameters. Default: 0.4.
     pub skin_diameters: f64,
     /// Largest overlap a step may produce, as a fraction of d, before it is declared
-    /// unstable ([`crate::StepError::Overlap`]), in (0, 0.5]. Default: 0.10 (issue #2).
-    /// With the soft Y = 5 MPa of SPEC §1 a head-on Hertz impact reaches 10 % of d at
-    /// about 1.2 m/s bead–wall and 1.4 m/s bead–bead, speeds that dilute gases at
-    /// A ≥ 3.5 mm reach physically (Fermi acceleration): raise it to accept them.
+    /// unstable ([`crate::StepError::Overlap`]), in (0, 0.5]. Default: 0.25, the value of
+    /// every shipped grid. With the soft Y = 5 MPa of SPEC §1 a head-on Hertz impact reaches
+    /// 10 % of d at about 1.2 m/s bead–wall and 1.4 m/s bead–bead, speeds that dilute gases
+    /// at A ≥ 3.5 mm reach physically (Fermi acceleration).
     pub max_overlap_fraction: f64,
 }
 
-/// Default of [`SimConfig::max_overlap_fraction`]: 10 % of d (issue #2).
-pub const DEFAULT_MAX_OVERLAP_FRACTION: f64 = 0.10;
+/// Default of [`SimConfig::max_overlap_fraction`], and of every run (grids, explore specs,
+/// `simulate`, Python): 25 % of d, the value the shipped dataset was computed with, so that a
+/// shipped point rerun with the defaults does not stop where its record did not.
+pub const DEFAULT_MAX_OVERLAP_FRACTION: f64 = 0.25;
 /// Largest accepted [`SimConfig::max_overlap_fraction`] (an overlap of half a diameter).
 pub const MAX_OVERLAP_FRACTION_LIMIT: f64 = 0.5;
 
@@ -305,7 +307,7 @@ impl SimConfig {
                 name: "max_overlap_fraction",
                 value: f,
                 allowed: "(0, 0.5]",
-                fix: "use the default 0.1, or e.g. 0.2 to accept faster physical impacts".into(),
+                fix: "use the default 0.25, or e.g. 0.4 to accept faster physical impacts".into(),
             });
         }
 

@@ -22,6 +22,21 @@ use crate::{Criterion, MlError, SplitKind};
 
 /// Name of the format, in every manifest.
 pub const BUNDLE_FORMAT: &str = "granclust-model-bundle";
+/// How the shipped bundle compiled into the library is named (`build.rs`: the repository's
+/// `data/models` when it was built).
+pub const SHIPPED_LABEL: &str = "(built in: data/models)";
+
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/shipped_models.rs"));
+}
+
+/// The shipped bundle compiled in (`build.rs`), the default of `predict` and of Python's
+/// `load_models()`; `None` for a build without the repository's `data/models`.
+pub fn shipped() -> Option<Result<Bundle, MlError>> {
+    (!embedded::SHIPPED_FILES.is_empty())
+        .then(|| Bundle::from_files(SHIPPED_LABEL, embedded::SHIPPED_FILES))
+}
+
 /// Version of the format this code writes and reads.
 pub const BUNDLE_FORMAT_VERSION: u32 = 1;
 /// The manifest's file name.

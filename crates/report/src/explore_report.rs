@@ -66,6 +66,8 @@ pub struct ExploreMap {
     pub x_label: String,
     /// Vertical axis label with unit.
     pub y_label: String,
+    /// Whether each axis (horizontal, vertical) is a count such as N, whose ticks are integers.
+    pub integer_axes: (bool, bool),
     /// Grid values of the horizontal axis (increasing).
     pub xs: Vec<f64>,
     /// Grid values of the vertical axis (increasing).
@@ -138,6 +140,16 @@ impl Figure for ExploreMap {
     }
 }
 
+/// A tick label: an integer on a count's axis (N), else plotters' own label.
+fn axis_tick(v: f64, integer: bool) -> String {
+    use plotters::coord::ranged1d::ValueFormatter;
+    if integer {
+        crate::figure::tick_label(v, 0)
+    } else {
+        plotters::coord::types::RangedCoordf64::format(&v)
+    }
+}
+
 impl ExploreMap {
     fn draw_panel<DB: DrawingBackend>(
         &self,
@@ -161,6 +173,8 @@ impl ExploreMap {
             .disable_mesh()
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
+            .x_label_formatter(&|v| axis_tick(*v, self.integer_axes.0))
+            .y_label_formatter(&|v| axis_tick(*v, self.integer_axes.1))
             .label_style(text(13.0))
             .axis_desc_style(text(14.0))
             .draw()
@@ -405,4 +419,15 @@ pub fn write_explore_report(
     };
     let files = doc.write(out)?;
     Ok((doc, files))
+}
+
+#[cfg(test)]
+mod tick_tests {
+    #[test]
+    fn a_count_axis_ticks_integers_and_the_others_keep_their_decimals() {
+        assert_eq!(super::axis_tick(2200.0, true), "2200");
+        assert_eq!(super::axis_tick(2000.0, true), "2000");
+        assert_eq!(super::axis_tick(2.5, false), "2.5");
+        assert_eq!(super::axis_tick(3.0, false), "3.0");
+    }
 }

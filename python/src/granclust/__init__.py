@@ -68,7 +68,7 @@ def simulate(
     seed=None,
     threads=0,
     caging_every=10,
-    max_overlap=0.10,
+    max_overlap=_DEFAULT_RUN["max_overlap_fraction"],
     frames_every=0,
     physics=None,
 ):
@@ -212,8 +212,10 @@ class Models:
     `granclust predict` uses: the best regressor and classifier of each criterion, or `model`."""
 
     def __init__(self, path=None, model=None):
-        self.path = str(_MODELS if path is None else path)
-        self._models = _granclust.Models(self.path, model)
+        # Without a path: the shipped bundle compiled into the extension (works away from the
+        # clone, as `granclust predict`).
+        self.path = _MODELS if path is None else str(path)
+        self._models = _granclust.Models(None if path is None else self.path, model)
         self.manifest = json.loads(self._models.manifest_json())
 
     def predict(self, n_particles, amplitude_mm=None, phase_pi=None):
@@ -245,7 +247,8 @@ class Models:
 
 
 def load_models(path=None, model=None):
-    """The model bundle at `path` (default: the shipped `data/models`)."""
+    """The model bundle at `path` (default: the shipped bundle, compiled in as in `granclust
+    predict`)."""
     return Models(path, model)
 
 

@@ -6,6 +6,10 @@ use super::{Check, Criterion};
 use crate::config::{Material, PistonMotion, SimConfig};
 use crate::world::World;
 
+/// The largest overlap, as a fraction of d, that the ten-period gas may reach at its frames:
+/// the check's own bound, well below any run's instability limit.
+const GAS_OVERLAP_BOUND: f64 = 0.10;
+
 /// Steps of the energy check (issue #2: 10⁵).
 pub const ENERGY_STEPS: u64 = 100_000;
 /// Relative tolerance on the energy (issue #2: 1e-4).
@@ -191,11 +195,11 @@ pub fn ten_period_checks() -> Vec<Check> {
         Check::new(
             "10 periods: largest overlap at the frames / d",
             max_overlap / d,
-            crate::world::MAX_OVERLAP_FRACTION,
+            GAS_OVERLAP_BOUND,
             0.0,
             Criterion::Below,
             "",
-            "the instability limit is 10 % of d",
+            "a gas at this speed stays below 10 % of d",
         ),
     ]
 }

@@ -62,10 +62,6 @@ use crate::config::SimSetup;
 use crate::contact::{ContactLaw, PairConstants};
 use crate::neighbours::{CellGrid, VerletList};
 
-/// Default largest overlap, as a fraction of d, before a step is declared unstable
-/// (the run's own limit is [`crate::SimConfig::max_overlap_fraction`]).
-pub const MAX_OVERLAP_FRACTION: f64 = crate::config::DEFAULT_MAX_OVERLAP_FRACTION;
-
 /// Moment of inertia of a solid sphere, I = (2/5) m R².
 pub const SPHERE_INERTIA_FACTOR: f64 = 0.4;
 

@@ -72,10 +72,26 @@ pub struct RunView {
 }
 
 impl RunView {
-    /// Reads a run record.
+    /// Reads a run record: `simulate --out`'s file, or a sweep point file, which wraps the record
+    /// (`{"index", "grid_index", "replica", "record"}`).
     pub fn read(path: &Path) -> Result<RunView, ReportError> {
         let text = read_text(path)?;
-        let run: RunView = serde_json::from_str(&text).map_err(|e| {
+        let mut value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            ReportError::parse(
+                path,
+                format!(
+                    "not a granclust run record ({e}); write one with `granclust simulate --out`"
+                ),
+            )
+        })?;
+        if let Some(record) = value
+            .as_object_mut()
+            .filter(|o| o.contains_key("index") && o.contains_key("record"))
+            .and_then(|o| o.remove("record"))
+        {
+            value = record;
+        }
+        let run: RunView = serde_json::from_value(value).map_err(|e| {
             ReportError::parse(
                 path,
                 format!(

@@ -1,8 +1,9 @@
 //! Compiles the shipped model bundle (`data/models`, the study of the shipped dataset) into
-//! the binary, so that `granclust predict` answers without a clone beside it (an installed
-//! binary whose clone was moved or deleted). `shipped_models.rs` in OUT_DIR holds
-//! `SHIPPED_FILES`, the bundle's JSON files as (name, bytes); empty when the folder is absent
-//! (a build outside the repository), and `predict` then needs `--models`.
+//! the library, so that `granclust predict` and Python's `load_models()` answer without a clone
+//! beside them (an installed binary or wheel whose clone was moved or deleted).
+//! `shipped_models.rs` in OUT_DIR holds `SHIPPED_FILES`, the bundle's JSON files as (name,
+//! bytes); empty when the folder is absent (a build outside the repository), and a bundle must
+//! then be named.
 
 use std::path::PathBuf;
 
