@@ -1,14 +1,11 @@
 //! Voronoi cell volumes of the bead centres, bounded by the six walls at the frame's instant.
 //!
 //! Two backends with the same contract. The default, [`voronoi_volumes`], is granclust's own
-//! cell clipping ([`crate::clipped_cell`], the voro++ method). Measured at N = 5643 (hard-sphere
-//! frames in the cell at rest, this 2-core machine under load, `perf stat` task-clock): ~105 ms
-//! CPU per frame, about the same as the voro++ 0.4.6 command line on the same points
-//! (96–110 ms, with its I/O) and 1.7× less than meshless_voronoi (174–191 ms); per cell it
-//! agrees with voro++ (`reference/voronoi/`) to 1.7e-15 and with meshless_voronoi to
-//! 1e-14. It also handles beads exactly on a wall, which meshless_voronoi refuses.
+//! cell clipping ([`crate::clipped_cell`], the voro++ method): as fast as the voro++ command
+//! line and faster than meshless_voronoi (docs/benchmarks.md); per cell it agrees with voro++
+//! (`reference/voronoi/`) to 1.7e-15 and with meshless_voronoi to 1e-14. It also handles beads exactly on a wall, which meshless_voronoi refuses.
 //!
-//! [`voronoi_volumes_meshless`] keeps the crate picked in STACK.md, `meshless_voronoi` 0.7.2 (the
+//! [`voronoi_volumes_meshless`] keeps the crate the project chose first, `meshless_voronoi` 0.7.2 (the
 //! Meshless Voronoi algorithm of Ray et al. 2018, with arbitrary-precision predicates for
 //! degeneracies), as an independent cross-check. It clips every cell by the cuboid of the
 //! walls exactly, so no mirror images are needed, and builds the cells in parallel with rayon

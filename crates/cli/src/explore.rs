@@ -1,4 +1,4 @@
-//! `granclust explore`: adaptive sampling of the gas–cluster boundary (issue #21).
+//! `granclust explore`: adaptive sampling of the gas–cluster boundary (docs/explore.md).
 //!
 //! Live: `--spec S.toml --dir D` runs round after round (`--jobs K` points at once)
 //! until the stopping rule or the budget; `--slurm` instead prints the job array of the

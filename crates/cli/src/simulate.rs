@@ -75,8 +75,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// Voronoi caging on every m-th analysed period (all phases kept); 1 = every period.
-    /// The default 10 keeps the criteria at ~16 % of a run's wall time at N = 5643
-    /// (27 % with 5, 100 % with 1).
+    /// The default 10 keeps the criteria a small part of a run's wall time.
     #[arg(long, default_value_t = 10)]
     caging_every: u32,
     /// Stop as unstable when an overlap exceeds this fraction of d (allowed: (0, 0.5]). The

@@ -1,4 +1,4 @@
-//! Explore folders: an adaptive sweep (issue #21) whose rounds the explorer
+//! Explore folders: an adaptive sweep whose rounds the explorer
 //! (`granclust-explore`) proposes from the runs so far, run by the sweep machinery.
 //!
 //! ```text

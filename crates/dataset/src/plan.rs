@@ -142,3 +142,40 @@ impl Plan {
         Ok(outcome)
     }
 }
+
+/// The state of every point of a sweep.
+#[derive(Clone, Debug)]
+pub struct Status {
+    /// The plan.
+    pub plan: Plan,
+    /// One state per plan point.
+    pub states: Vec<store::PointState>,
+}
+
+impl Status {
+    /// Reads the state of every point of the sweep in `dir`.
+    pub fn read(dir: &Path) -> Result<Self, SweepError> {
+        let plan = Plan::read(dir)?;
+        let states = plan
+            .points
+            .iter()
+            .map(|p| store::point_state(dir, p))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self { plan, states })
+    }
+
+    /// Counts (done, running, failed, missing, corrupt).
+    pub fn counts(&self) -> (usize, usize, usize, usize, usize) {
+        let mut c = (0, 0, 0, 0, 0);
+        for s in &self.states {
+            match s {
+                store::PointState::Done => c.0 += 1,
+                store::PointState::Running(_) => c.1 += 1,
+                store::PointState::Failed(_) => c.2 += 1,
+                store::PointState::Missing { .. } => c.3 += 1,
+                store::PointState::Corrupt(_) => c.4 += 1,
+            }
+        }
+        c
+    }
+}

@@ -1,4 +1,4 @@
-//! The protocol study (issue #5, `data/README.md`): the criteria of a candidate
+//! The protocol study (`data/README.md`): the criteria of a candidate
 //! protocol (shorter, or another δt) against a reference protocol at the same
 //! points, measured against the seed-to-seed scatter.
 //!

@@ -22,7 +22,6 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::grid::{GridError, GridPoint};
-use crate::plan::Plan;
 use crate::record::RunConfig;
 
 /// Sub-folder of the sweep folder that holds the point files.
@@ -415,43 +414,6 @@ pub enum PointState {
     Missing { interrupted: bool },
     /// The point file is corrupt or does not match the plan.
     Corrupt(String),
-}
-
-/// The state of every point of a sweep.
-#[derive(Clone, Debug)]
-pub struct Status {
-    /// The plan.
-    pub plan: Plan,
-    /// One state per plan point.
-    pub states: Vec<PointState>,
-}
-
-impl Status {
-    /// Reads the state of every point of the sweep in `dir`.
-    pub fn read(dir: &Path) -> Result<Self, SweepError> {
-        let plan = Plan::read(dir)?;
-        let states = plan
-            .points
-            .iter()
-            .map(|p| point_state(dir, p))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self { plan, states })
-    }
-
-    /// Counts (done, running, failed, missing, corrupt).
-    pub fn counts(&self) -> (usize, usize, usize, usize, usize) {
-        let mut c = (0, 0, 0, 0, 0);
-        for s in &self.states {
-            match s {
-                PointState::Done => c.0 += 1,
-                PointState::Running(_) => c.1 += 1,
-                PointState::Failed(_) => c.2 += 1,
-                PointState::Missing { .. } => c.3 += 1,
-                PointState::Corrupt(_) => c.4 += 1,
-            }
-        }
-        c
-    }
 }
 
 /// The state of one plan point.

@@ -20,6 +20,7 @@ pub mod dump;
 pub mod error;
 pub mod hertz_theory;
 pub mod insertion;
+mod material;
 pub mod neighbours;
 pub mod state_file;
 pub mod validation;

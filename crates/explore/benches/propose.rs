@@ -1,4 +1,4 @@
-//! Proposing one round as a live exploration does at its largest (issue #21's target:
+//! Proposing one round as a live exploration does at its largest (the target:
 //! ≤ 1 s): the shipped dataset's δmin and φcaged at 300 of its 693 points (a seeded
 //! random choice) in 3 axes, a GP per criterion refitted from the previous round's
 //! optimum (the fit to the first 290 of them), and a batch of 10 picked over 20 000

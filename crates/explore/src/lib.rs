@@ -1,4 +1,4 @@
-//! Adaptive sampling of the gas–cluster boundary (issue #21): round 0 is a maximin Latin
+//! Adaptive sampling of the gas–cluster boundary: round 0 is a maximin Latin
 //! hypercube of the box ([`design`]); each later round fits, per criterion, a Gaussian
 //! process to the criterion's value ([`gp`]) and runs the candidates where the predicted
 //! state is most likely wrong, a batch kept apart by the kernel's correlation

@@ -4,8 +4,9 @@ use std::path::Path;
 
 use granclust_dataset::collect;
 use granclust_dataset::grid::{Grid, GridPoint};
+use granclust_dataset::plan::Status;
 use granclust_dataset::plan::{Plan, PlanWrite};
-use granclust_dataset::store::{self, LockInfo, PointState, Status, SweepError};
+use granclust_dataset::store::{self, LockInfo, PointState, SweepError};
 use granclust_dataset::sweep::{self, PointEvent, RunOptions, Selection};
 
 use super::common::{GRID_30, fake_record, plan};

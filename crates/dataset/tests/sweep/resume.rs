@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 
 use granclust_dataset::collect::{self, COLUMNS};
 use granclust_dataset::grid::GridPoint;
-use granclust_dataset::store::{self, PointState, Status};
+use granclust_dataset::plan::Status;
+use granclust_dataset::store::{self, PointState};
 use granclust_dataset::sweep::{self, PointEvent, RunOptions, Selection};
 
 use super::common::{GRID_30, done_indices, fake_record, plan, point_files};

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::Material;
+use crate::material::Material;
 
 pub mod damping {
     //! Damping models.

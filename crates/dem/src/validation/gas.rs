@@ -10,9 +10,9 @@ use crate::world::World;
 /// the check's own bound, well below any run's instability limit.
 const GAS_OVERLAP_BOUND: f64 = 0.10;
 
-/// Steps of the energy check (issue #2: 10⁵).
+/// Steps of the energy check (the validation protocol: 10⁵).
 pub const ENERGY_STEPS: u64 = 100_000;
-/// Relative tolerance on the energy (issue #2: 1e-4).
+/// Relative tolerance on the energy (the validation protocol: 1e-4).
 pub const ENERGY_TOLERANCE: f64 = 1e-4;
 /// Beads in the energy check.
 pub const ENERGY_PARTICLES: usize = 1000;
@@ -144,7 +144,7 @@ pub fn determinism_checks() -> Vec<Check> {
     ]
 }
 
-/// Periods of the long run (issue #2: 10).
+/// Periods of the long run (the validation protocol: 10).
 pub const TEN_PERIODS: u64 = 10;
 
 /// N = 5643, A = 5 mm, θ = π for ten periods: no instability, every bead inside the

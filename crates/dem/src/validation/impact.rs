@@ -10,13 +10,13 @@ use crate::config::{Material, PistonMotion, SimConfig};
 use crate::hertz_theory;
 use crate::world::{SPHERE_INERTIA_FACTOR, World};
 
-/// Impact speeds of the head-on checks (m/s), from issue #2.
+/// Impact speeds of the head-on checks (m/s), the validation protocol's.
 pub const IMPACT_SPEEDS: [f64; 3] = [0.05, 0.5, 1.0];
-/// Tolerance on the restitution coefficient (relative), from issue #2.
+/// Tolerance on the restitution coefficient (relative), the validation protocol's.
 pub const RESTITUTION_TOLERANCE: f64 = 0.01;
-/// Tolerance on the Hertz contact duration and maximum overlap (relative), issue #2.
+/// Tolerance on the Hertz contact duration and maximum overlap (relative), the validation protocol's.
 pub const HERTZ_TOLERANCE: f64 = 0.02;
-/// Tolerance on the sliding impulse ratio (relative), issue #2.
+/// Tolerance on the sliding impulse ratio (relative), the validation protocol's.
 pub const SLIDING_TOLERANCE: f64 = 0.01;
 /// Relative tolerance on the angular momentum about the contact point (round-off only).
 pub const ANGULAR_MOMENTUM_TOLERANCE: f64 = 1e-9;

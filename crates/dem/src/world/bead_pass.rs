@@ -3,14 +3,14 @@
 
 use std::sync::atomic::Ordering;
 
-use super::step::top_two;
+use super::top_two;
 use super::{ForceCtx, cross};
 use crate::error::StepError;
 
 /// Half a kick: velocity and spin `v` advanced by the force and torque `f` over δt/2
 /// (`hv` = δt/(2m), `hw` = δt/(2I)). Written as lanes 0–3 and 4–5, which the compiler
-/// turns into one 4-wide and one 2-wide operation (callgrind: 4.7 % fewer instructions
-/// in the gas than six scalar lines; the same operations per lane, so the same bits).
+/// turns into one 4-wide and one 2-wide operation (fewer instructions than six scalar lines;
+/// the same operations per lane, so the same bits).
 #[inline(always)]
 fn kick(v: &[f64; 6], f: &[f64; 6], hv: f64, hw: f64) -> [f64; 6] {
     let lo: [f64; 4] = std::array::from_fn(|c| v[c] + [hv, hv, hv, hw][c] * f[c]);
@@ -143,15 +143,13 @@ impl ForceCtx<'_> {
         // per bead), in bead order. Pass B then integrates every bead. Loops with calls
         // keep few values in registers, so the calls have a loop of their own: the test
         // of every bead (bit 0 of `busy`: contact, bit 1: near a wall) and pass B have
-        // none (callgrind: 4.1 % fewer instructions in the gas and 3.5 % in the clustered
-        // state than with the calls inside the test loop).
+        // none (fewer instructions than with the calls inside the test loop).
         //
         // The test first gathers the beads that may be busy (a touching pair, a wall
         // flagged at the list build, a wall contact at the last step) from bytes alone and
         // without a branch (each bead's index is written, the count advances by the test),
         // then tests their distances: most beads of a cluster are far from every wall, and
-        // reading their positions for the test cost more than the bytes (5–7 % of a
-        // clustered step on 1 thread, bit-identical).
+        // reading their positions for the test cost more than the bytes.
         let mut maybe = vec![0u32; n];
         let mut count = 0usize;
         for l in 0..n {

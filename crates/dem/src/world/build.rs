@@ -2,19 +2,16 @@
 //! Verlet list, the blocks of the two passes and the gap sort of the pairs.
 
 use super::World;
-use super::step::top_two;
+use super::top_two;
 
 /// Blocks of beads per worker thread in the parallel loops. One block per thread keeps
-/// each thread on the same part of the arrays at every step (its own cache), and it was
-/// the fastest at N = 5643 on 2 cores (`cluster_profile`, THREADS=2, five interleaved
-/// runs): 1.17× (clustered state) and 1.05× (gas) the throughput of 4 blocks per thread,
-/// 1.01× and 1.04× that of 2.
+/// each thread on the same part of the arrays at every step (its own cache): the fastest
+/// count measured (docs/benchmarks.md, "Figures behind the engine's constants").
 const BLOCKS_PER_THREAD: usize = 1;
 
-/// The storage is renumbered in cell order at every `RENUMBER_EVERY`-th list build. The
-/// renumbering copies about 2 MB at N = 5643; doing it at one build in 16 instead of every
-/// build measured 1.03× (gas) and 1.09× (clustered state) the throughput at 2 threads
-/// (`cluster_profile`, five interleaved runs; 1 in 4: 1.03× and 1.06×).
+/// The storage is renumbered in cell order at every `RENUMBER_EVERY`-th list build: the
+/// renumbering copies about 2 MB at N = 5643, and one build in 16 was the fastest measured
+/// (docs/benchmarks.md, "Figures behind the engine's constants").
 const RENUMBER_EVERY: u64 = 16;
 
 impl World {

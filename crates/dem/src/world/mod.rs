@@ -82,10 +82,8 @@ pub struct World {
     step: u64,
     /// Positions x(t) (m) as three arrays in id order, for readers ([`World::x`]):
     /// copied from `pos3` at the end of every [`World::advance`]. The force pass neither
-    /// reads nor writes it. (The step is bound by
-    /// memory traffic on the 2-core machine: writing x and v once per `advance` instead
-    /// of every step measured 1.14–1.16× the throughput of `granclust bench` at
-    /// N = 5643, bit-identical results.)
+    /// reads nor writes it: the step is bound by memory traffic, so x and v are written once
+    /// per `advance`, not at every step.
     pos: [Vec<f64>; 3],
     /// x(t), one [x, y, z] per bead in storage order: what the force pass reads (a
     /// neighbour's position comes from one cache line instead of three arrays).
@@ -221,4 +219,18 @@ struct ForceCtx<'a> {
     pair_out: &'a [[f64; 6]],
     touching: &'a [bool],
     in_contact: &'a [AtomicBool],
+}
+
+/// The two largest of `top` (largest first) and `d2`; a NaN counts as +∞ (it forces a
+/// rebuild and is reported at the next step).
+#[inline(always)]
+pub(super) fn top_two(top: [f64; 2], d2: f64) -> [f64; 2] {
+    let d2 = if d2.is_nan() { f64::INFINITY } else { d2 };
+    if d2 > top[0] {
+        [d2, top[0]]
+    } else if d2 > top[1] {
+        [top[0], d2]
+    } else {
+        top
+    }
 }

@@ -34,8 +34,7 @@ impl ForceCtx<'_> {
                 continue;
             }
             // Out of line: a few pairs in a hundred touch, and the loop keeps more of
-            // its values in registers without this code (callgrind: 3.8 % fewer
-            // instructions in the clustered state, 1.6 % in the gas, than inline).
+            // its values in registers without this code.
             let e = self.touching_pair(i, j, &mut b.hist[l], &mut b.pair_out[l]);
             b.touching[l] = true;
             if error.is_none() {

@@ -6,23 +6,9 @@ use rayon::prelude::*;
 
 use super::bead_pass::{BlockOut, ForceBlock};
 use super::pair_pass::PairBlock;
-use super::{ForceCtx, World};
+use super::{ForceCtx, World, top_two};
 use crate::error::StepError;
 use crate::neighbours::split_by;
-
-/// The two largest of `top` (largest first) and `d2`; a NaN counts as +∞ (it forces a
-/// rebuild and is reported at the next step).
-#[inline(always)]
-pub(super) fn top_two(top: [f64; 2], d2: f64) -> [f64; 2] {
-    let d2 = if d2.is_nan() { f64::INFINITY } else { d2 };
-    if d2 > top[0] {
-        [d2, top[0]]
-    } else if d2 > top[1] {
-        [top[0], d2]
-    } else {
-        top
-    }
-}
 
 fn split_each<'a, const K: usize>(
     arrays: &'a mut [Vec<f64>; K],
@@ -111,17 +97,17 @@ impl World {
             .map(|b| ctx.run_pairs(b))
             .collect();
         // Pass 2: each bead sums its pairs (in row order) and walls, then kicks and drifts.
-        let whs = split_by(&mut self.wall_hist, bounds);
-        let wts = split_by(&mut self.wall_touch, bounds);
-        let hns = split_by(&mut self.half_next, bounds);
-        let vels = split_each(&mut self.vel_store, bounds);
-        let p3s = split_by(&mut self.pos3_next, bounds);
-        let blocks: Vec<ForceBlock> = whs
+        let wall_hist_blocks = split_by(&mut self.wall_hist, bounds);
+        let wall_touch_blocks = split_by(&mut self.wall_touch, bounds);
+        let half_next_blocks = split_by(&mut self.half_next, bounds);
+        let vel_blocks = split_each(&mut self.vel_store, bounds);
+        let pos3_next_blocks = split_by(&mut self.pos3_next, bounds);
+        let blocks: Vec<ForceBlock> = wall_hist_blocks
             .into_iter()
-            .zip(wts)
-            .zip(hns)
-            .zip(vels)
-            .zip(p3s)
+            .zip(wall_touch_blocks)
+            .zip(half_next_blocks)
+            .zip(vel_blocks)
+            .zip(pos3_next_blocks)
             .enumerate()
             .map(
                 |(bi, ((((wall_hist, wall_touch), half_next), vel), pos3_next))| ForceBlock {

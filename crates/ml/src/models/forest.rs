@@ -87,7 +87,7 @@ pub struct FlatNode {
 ///
 /// Why: smartcore 0.7's `DecisionTreeClassifier::predict_proba` returns a **one-hot** vector of
 /// the leaf's majority class (`predict_proba_for_row`), which makes its ROC curve a single step
-/// (the AUC gap noted in STACK.md). scikit-learn returns the leaf's class fractions; so do we.
+/// (an AUC below the reference's). scikit-learn returns the leaf's class fractions; so do we.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FlatTree {
     /// Nodes, root first.

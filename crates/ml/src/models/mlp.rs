@@ -2,7 +2,7 @@
 //!
 //! Written by hand rather than with a tensor framework: the nets have about 1.1k and 2.4k
 //! parameters, where a framework's dispatch costs more than the arithmetic and its build adds
-//! minutes (STACK.md §4). Initialisation follows scikit-learn (Glorot uniform, bound
+//! minutes. Initialisation follows scikit-learn (Glorot uniform, bound
 //! √(6/(fan_in + fan_out)), √(2/…) for a logistic output, biases drawn from the same range),
 //! seeded. Adam as in Kingma & Ba (2015) with β1 = 0.9, β2 = 0.999, ε = 1e-8. No L2 penalty.
 //! Training keeps the parameters of the epoch with the lowest validation loss (the last epoch
