@@ -146,6 +146,16 @@ fn simulate_bad_input_exits_2_names_the_value_and_writes_nothing() {
     }
 }
 
+/// Runs `cmd` and fails the test, naming `what` and the error, unless it succeeds.
+fn succeeds(cmd: &mut Command, what: &str) {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{what}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// A record's fields that say what the run cost and on what, not what it computed (the
 /// results do not depend on the thread count).
 const COST: [&str; 4] = [
@@ -186,16 +196,9 @@ fn simulate_with_set_physics_equals_the_one_point_grid_with_that_material() {
         vec!["sweep", "plan", "--grid", grid_path.to_str().unwrap()],
         vec!["sweep", "run", "--jobs", "1", "--no-progress"],
     ] {
-        let out = granclust()
-            .args(&args)
-            .arg("--dir")
-            .arg(&sweep)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
+        succeeds(
+            granclust().args(&args).arg("--dir").arg(&sweep),
+            &format!("{args:?}"),
         );
     }
     let point = read_json(&sweep.join("points").join("00000.json"));
@@ -215,7 +218,8 @@ fn simulate_with_set_physics_equals_the_one_point_grid_with_that_material() {
         vec!["--physics".to_string(), physics_file.display().to_string()],
     ] {
         let run_json = dir.path().join("run.json");
-        let out = granclust()
+        let mut simulate = granclust();
+        simulate
             .args([
                 "simulate",
                 "--particles",
@@ -240,14 +244,8 @@ fn simulate_with_set_physics_equals_the_one_point_grid_with_that_material() {
             ])
             .args(&physics)
             .arg("--out")
-            .arg(&run_json)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{physics:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+            .arg(&run_json);
+        succeeds(&mut simulate, &format!("{physics:?}"));
         let got = without_cost(read_json(&run_json));
         assert_eq!(got["config"], expected["config"], "{physics:?}");
         assert_eq!(got, expected, "{physics:?}");
