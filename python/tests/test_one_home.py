@@ -8,7 +8,11 @@ import granclust
 
 
 def test_the_cell_comes_from_the_rust_side():
-    assert tuple(granclust._granclust.CELL_MM) == (40.0, 30.0, 30.0)
+    import inspect
+
+    cell = tuple(granclust._granclust.CELL_MM)
+    assert len(cell) == 3 and all(c > 0 for c in cell)
+    assert inspect.signature(granclust.criteria).parameters["cell_mm"].default == cell
     assert tuple(granclust._granclust.AXIS_NAMES) == ("n_particles", "amplitude_mm", "phase_shift_pi")
 
 

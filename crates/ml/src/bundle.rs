@@ -44,8 +44,8 @@ pub const MANIFEST: &str = "manifest.json";
 /// Sane range of N for `predict`: 1 … the number of 1 mm beads that fill the 40 × 30 × 30 mm
 /// cell at random close packing (0.64 × 36000 mm³ / (π/6 mm³) ≈ 44000).
 pub const SANE_N: [f64; 2] = [1.0, 44_000.0];
-/// Sane range of A (mm) for `predict`: above 0 and below half the 40 mm piston distance.
-pub const SANE_A_MM: [f64; 2] = [0.0, 20.0];
+/// Sane range of A (mm) for `predict`: above 0 and below half the piston distance Lx at rest.
+pub const SANE_A_MM: [f64; 2] = [0.0, 0.5 * granclust_cell::CELL_MM[0]];
 /// Sane range of θ/π for `predict`.
 pub const SANE_PHASE_PI: [f64; 2] = [0.0, 2.0];
 
