@@ -1,6 +1,5 @@
 //! `granclust._granclust`: the Rust side of the Python package. It calls the same library
-//! functions as the CLI (`run_point_with` for `simulate`, `frame_slot` + `CriteriaAccumulator` for
-//! `analyze`, `voronoi_volumes`, `Bundle::predictor`), so that the numbers are the CLI's bit for
+//! functions as the CLI (`run_point_with` for `simulate`, `TrajectoryCriteria` for `analyze`, `voronoi_volumes`, `Bundle::predictor`), so that the numbers are the CLI's bit for
 //! bit. Records cross as JSON text (serde_json writes the shortest representation that reads
 //! back to the same f64, so nothing is rounded) and the Python layer (`granclust/__init__.py`)
 //! turns their arrays into numpy arrays; positions and volumes cross as numpy arrays without a
@@ -8,11 +7,13 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use granclust_analysis::trajectory::per_bead;
 use granclust_analysis::{
-    CriteriaAccumulator, CriteriaConfig, Frame, Walls, frame_slot, is_caged,
-    local_packing_fractions, voronoi_volumes as tessellate,
+    CriteriaConfig, Frame, FrameRefusal, Placed, Trajectory, TrajectoryCriteria, Walls,
+    voronoi_volumes as tessellate,
 };
 use granclust_dataset::RunConfig;
+use granclust_dataset::grid::Physics;
 use granclust_dataset::run::{RunError, RunOptions, run_point_with};
 use granclust_ml::bundle::{Bundle, Predictor};
 use numpy::{
@@ -29,11 +30,12 @@ fn version() -> &'static str {
     granclust_dataset::run::VERSION
 }
 
-/// The shipped model bundle and dataset of the repository this package was built from.
+/// The label of the shipped model bundle compiled in, and the shipped dataset of the
+/// repository this package was built from.
 #[pyfunction]
 fn shipped_paths() -> (&'static str, &'static str) {
     (
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/models"),
+        granclust_ml::bundle::SHIPPED_LABEL,
         concat!(env!("CARGO_MANIFEST_DIR"), "/../data/vipgran-693.csv"),
     )
 }
@@ -231,49 +233,49 @@ fn criteria<'py>(
         )));
     }
     let p = positions.as_slice().map_err(value_error)?;
-    let frames = cfg.phases;
+    let caged_threshold = cfg.caged_threshold;
+    let spec = Trajectory {
+        config: cfg,
+        cell,
+        amplitude,
+        frequency,
+        phase_shift: theta,
+        transient_periods: transient,
+        phase_tolerance: tolerance,
+    };
     let out = py.allow_threads(move || -> Result<_, String> {
-        let mut acc = CriteriaAccumulator::new(cfg.clone()).map_err(|e| e.to_string())?;
-        let (mut skipped, mut previous) = (0usize, None::<f64>);
+        let mut trajectory = TrajectoryCriteria::new(spec).map_err(|e| e.to_string())?;
         let mut last = None;
         for k in 0..f {
             let tk = t[k];
-            if let Some(prev) = previous
-                && tk.partial_cmp(&prev) != Some(std::cmp::Ordering::Greater)
-            {
-                return Err(format!(
-                    "frame {k}: non-monotonic time: t = {tk} s does not come after the previous frame's t = {prev} s"
-                ));
-            }
-            previous = Some(tk);
-            let slot = frame_slot(tk, frequency, frames, transient, tolerance).map_err(|d| {
-                format!(
-                    "frame {k}: t = {tk} s is {d:.4} frame intervals away from the frame grid (allowed: {tolerance})"
-                )
-            })?;
-            let Some((period, phase)) = slot else {
-                skipped += 1;
-                continue;
-            };
             let xyz = columns(&p[k * n * 3..(k + 1) * n * 3]);
-            let walls = Walls::piston_law(tk, cell, amplitude, frequency, theta);
-            acc.add_frame(period, phase, &frame(tk, &xyz, r, walls))
-                .map_err(|e| format!("frame {k}, t = {tk} s, period {period}, phase {phase}: {e}"))?;
-            last = Some((xyz, walls, tk));
+            let placed = trajectory
+                .add(tk, &xyz[0], &xyz[1], &xyz[2], r)
+                .map_err(|refusal| match refusal {
+                    FrameRefusal::NotMonotonic { previous, .. } => format!(
+                        "frame {k}: non-monotonic time: t = {tk} s does not come after the previous frame's t = {previous} s"
+                    ),
+                    FrameRefusal::OffGrid { distance, .. } => format!(
+                        "frame {k}: t = {tk} s is {distance:.4} frame intervals away from the frame grid (allowed: {tolerance})"
+                    ),
+                    FrameRefusal::Frame {
+                        period,
+                        phase,
+                        error,
+                    } => format!("frame {k}, t = {tk} s, period {period}, phase {phase}: {error}"),
+                })?;
+            if let Placed::Analysed { walls, .. } = placed {
+                last = Some((xyz, walls, tk));
+            }
         }
+        let skipped = trajectory.skipped();
         let Some((xyz, walls, tk)) = last else {
             return Err(format!("no frame to analyse ({f} frames, {skipped} in the {transient} transient periods)"));
         };
-        let analysed = acc.frames();
-        let criteria = acc.finish().map_err(|e| format!("{e} ({f} frames, {skipped} skipped as transient, {analysed} analysed)"))?;
+        let analysed = trajectory.analysed();
+        let criteria = trajectory.finish().map_err(|e| format!("{e} ({f} frames, {skipped} skipped as transient, {analysed} analysed)"))?;
         let frame = frame(tk, &xyz, r, walls);
-        let volumes = tessellate(&frame).map_err(|e| e.to_string())?;
-        let phi = local_packing_fractions(&frame, &volumes);
-        let caged: Vec<bool> = volumes
-            .iter()
-            .zip(r)
-            .map(|(v, ri)| is_caged(*ri, *v, cfg.caged_threshold))
-            .collect();
+        let (volumes, phi, caged) = per_bead(&frame, caged_threshold).map_err(|e| e.to_string())?;
         let json = serde_json::to_string(&criteria).map_err(|e| e.to_string())?;
         Ok((json, analysed, skipped, volumes, phi, caged))
     });
@@ -298,9 +300,17 @@ struct Models {
 #[pymethods]
 impl Models {
     #[new]
-    #[pyo3(signature = (path, model=None))]
-    fn new(path: &str, model: Option<&str>) -> PyResult<Self> {
-        let bundle = Bundle::open(path).map_err(value_error)?;
+    #[pyo3(signature = (path=None, model=None))]
+    fn new(path: Option<&str>, model: Option<&str>) -> PyResult<Self> {
+        // Without a path: the shipped bundle compiled in, as `predict`'s default, so that a
+        // wheel answers away from its clone.
+        let bundle = match path {
+            Some(p) => Bundle::open(p),
+            None => granclust_ml::bundle::shipped().ok_or_else(|| {
+                value_error("this build has no shipped bundle (built without data/models): give load_models(path)")
+            })?,
+        }
+        .map_err(value_error)?;
         let predictor = bundle.predictor(model).map_err(value_error)?;
         Ok(Self { bundle, predictor })
     }
@@ -368,6 +378,55 @@ impl Models {
     }
 }
 
+/// The amplitude rule of the engine (`granclust_cell::amplitude_allowed`: the pistons stay 10
+/// bead diameters apart): `None` when amplitude `a_mm` at θ/π = `phase_pi` is allowed in a cell
+/// of length `lx_mm` with beads of diameter `d_mm`, else the message that names the largest
+/// amplitude allowed at that θ.
+#[pyfunction]
+fn amplitude_refusal(key: &str, lx_mm: f64, d_mm: f64, a_mm: f64, phase_pi: f64) -> Option<String> {
+    use granclust_cell::{amplitude_allowed, mm_to_m, pi_to_rad};
+    let (lx, d) = (mm_to_m(lx_mm), mm_to_m(d_mm));
+    (!amplitude_allowed(lx, d, mm_to_m(a_mm), pi_to_rad(phase_pi)))
+        .then(|| granclust_cell::amplitude_refusal(key, a_mm, phase_pi, lx, d))
+}
+
+/// The piston law of SPEC §1 (`granclust_cell::piston::positions`): (x_left, x_right) (m) at
+/// time `t` (s) for the cell length `lx` (m), amplitude (m), frequency (Hz) and phase shift (rad).
+#[pyfunction]
+fn piston_positions(
+    lx: f64,
+    amplitude: f64,
+    frequency: f64,
+    phase_shift: f64,
+    t: f64,
+) -> (f64, f64) {
+    granclust_cell::piston::positions(lx, amplitude, frequency, phase_shift, t)
+}
+
+/// The run config `config_json` with the physics `physics_json` (the keys of a grid's
+/// `[physics]` table, as JSON) applied as `simulate --physics` applies it: the config's frequency
+/// and overlap limit stand where the table names none.
+#[pyfunction]
+fn with_physics(config_json: &str, physics_json: &str) -> PyResult<String> {
+    let cfg: RunConfig = serde_json::from_str(config_json).map_err(value_error)?;
+    let mut table: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(physics_json).map_err(value_error)?;
+    table
+        .entry("frequency_hz")
+        .or_insert(cfg.frequency_hz.into());
+    table
+        .entry("max_overlap_fraction")
+        .or_insert(cfg.max_overlap_fraction.into());
+    let physics: Physics =
+        serde_json::from_value(serde_json::Value::Object(table)).map_err(|e| {
+            value_error(format!(
+                "physics: {e}; the keys are frequency_hz, gravity, max_overlap_fraction, material, \
+             cell and contact (SI units), as in a grid's [physics] table"
+            ))
+        })?;
+    serde_json::to_string(&physics.apply_to(cfg)).map_err(value_error)
+}
+
 #[pymodule]
 fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(version, m)?)?;
@@ -375,6 +434,12 @@ fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(voronoi_volumes, m)?)?;
     m.add_function(wrap_pyfunction!(criteria, m)?)?;
+    m.add_function(wrap_pyfunction!(amplitude_refusal, m)?)?;
+    m.add_function(wrap_pyfunction!(piston_positions, m)?)?;
+    m.add_function(wrap_pyfunction!(with_physics, m)?)?;
+    m.add("CELL_MM", granclust_cell::CELL_MM.to_vec())?;
+    m.add("BEAD_DIAMETER_MM", granclust_cell::BEAD_DIAMETER_M * 1e3)?;
+    m.add("AXIS_NAMES", granclust_cell::AXIS_NAMES.to_vec())?;
     m.add_class::<Models>()?;
     let defaults = PyDict::new(m.py());
     defaults.set_item("seed", granclust_dataset::DEFAULT_SEED)?;

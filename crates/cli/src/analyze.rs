@@ -1,6 +1,6 @@
 //! `granclust analyze`: the clustering criteria (SPEC §2) of a LAMMPS/LIGGGHTS text dump —
 //! one file or a glob of per-step files — with the walls from each frame's time and the piston
-//! law `x_hi = +Lx/2 + A sin(2πFt)`, `x_lo = −Lx/2 + A sin(2πFt + θ)`.
+//! law of SPEC §1 (`granclust_cell::piston`).
 //!
 //! A frame's time is `TIMESTEP × --timestep` (or the dump's `ITEM: TIME` without `--timestep`).
 //! Its index on the frame grid is `n = round(t F frames)`, which must lie within
@@ -14,9 +14,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use granclust_analysis::dump::{self, DumpFrame};
+use granclust_analysis::trajectory::per_bead;
 use granclust_analysis::{
-    Criteria, CriteriaAccumulator, CriteriaConfig, Frame, State, Walls, frame_slot, is_caged,
-    local_packing_fractions, voronoi_volumes,
+    Criteria, CriteriaConfig, Frame, FrameRefusal, Placed, State, Trajectory, TrajectoryCriteria,
+    Walls,
 };
 use serde::Serialize;
 
@@ -66,13 +67,13 @@ pub struct Args {
     #[arg(long, default_value_t = 1.0)]
     pub length_unit_m: f64,
     /// Piston distance at rest Lx (mm).
-    #[arg(long, default_value_t = 40.0)]
+    #[arg(long, default_value_t = granclust_cell::CELL_MM[0])]
     pub cell_x_mm: f64,
     /// Cell width along y (mm): walls at ±Ly/2.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = granclust_cell::CELL_MM[1])]
     pub cell_y_mm: f64,
     /// Cell width along z (mm): walls at ±Lz/2.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = granclust_cell::CELL_MM[2])]
     pub cell_z_mm: f64,
     /// Slices k of the packing profile (≥ 2).
     #[arg(long, default_value_t = 40)]
@@ -127,15 +128,18 @@ struct Last {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cfg = check_args(&args)?;
     let files = dump::dump_files(&args.file).map_err(bad_input)?;
-    let cell = [
-        args.cell_x_mm * MM,
-        args.cell_y_mm * MM,
-        args.cell_z_mm * MM,
-    ];
-    let (amplitude, theta) = (args.amplitude_mm * MM, args.phase_pi * std::f64::consts::PI);
     let frames = args.frames_per_period;
-    let mut acc = CriteriaAccumulator::new(cfg.clone()).map_err(bad_input)?;
-    let (mut read, mut skipped, mut previous) = (0usize, 0usize, None::<f64>);
+    let mut trajectory = TrajectoryCriteria::new(Trajectory {
+        config: cfg.clone(),
+        cell: [args.cell_x_mm, args.cell_y_mm, args.cell_z_mm].map(granclust_cell::mm_to_m),
+        amplitude: granclust_cell::mm_to_m(args.amplitude_mm),
+        frequency: args.frequency_hz,
+        phase_shift: granclust_cell::pi_to_rad(args.phase_pi),
+        transient_periods: args.transient_periods,
+        phase_tolerance: args.phase_tolerance,
+    })
+    .map_err(bad_input)?;
+    let mut read = 0usize;
     let mut last: Option<Last> = None;
     for item in dump::open(&args.file).map_err(bad_input)? {
         let mut d = item.map_err(bad_input)?;
@@ -154,72 +158,52 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 )));
             }
         };
-        if let Some(p) = previous
-            && t.partial_cmp(&p) != Some(std::cmp::Ordering::Greater)
-        {
-            return Err(bad_input(format!(
-                "{here}: non-monotonic time: t = {t} s does not come after the previous frame's t = {p} s \
-                 (frames must be in increasing time; for a glob, files are sorted by the last number in their name)"
-            )));
-        }
-        previous = Some(t);
-        let slot = frame_slot(
-            t,
-            args.frequency_hz,
-            frames,
-            args.transient_periods,
-            args.phase_tolerance,
-        )
-        .map_err(|distance| {
-            bad_input(format!(
-                "{here}: t = {t} s is {distance:.4} frame intervals away from the frame grid (allowed: {}); frames must be \
-                 taken every 1/(F × frames) = {:.6e} s: check --frequency-hz, --frames-per-period and --timestep, \
-                 or raise --phase-tolerance",
-                args.phase_tolerance,
-                1.0 / (args.frequency_hz * frames as f64)
-            ))
-        })?;
-        let Some((period, phase)) = slot else {
-            skipped += 1;
-            continue;
-        };
         scale_lengths(&mut d, args.length_unit_m);
         let radius = match &d.radius {
             Some(r) => r.clone(),
             None => vec![args.radius_mm * MM; d.len()],
         };
-        let walls = Walls::piston_law(t, cell, amplitude, args.frequency_hz, theta);
-        let frame = Frame {
-            time: t,
-            x: &d.x,
-            y: &d.y,
-            z: &d.z,
-            radius: &radius,
-            walls,
-        };
-        acc.add_frame(period, phase, &frame).map_err(|e| {
-            bad_input(format!(
-                "{here}, t = {t} s, period {period}, phase {phase}: {e}"
-            ))
+        let placed = trajectory.add(t, &d.x, &d.y, &d.z, &radius).map_err(|refusal| {
+            bad_input(match refusal {
+                FrameRefusal::NotMonotonic { previous, .. } => format!(
+                    "{here}: non-monotonic time: t = {t} s does not come after the previous frame's t = {previous} s \
+                     (frames must be in increasing time; for a glob, files are sorted by the last number in their name)"
+                ),
+                FrameRefusal::OffGrid { distance, .. } => format!(
+                    "{here}: t = {t} s is {distance:.4} frame intervals away from the frame grid (allowed: {}); frames must be \
+                     taken every 1/(F × frames) = {:.6e} s: check --frequency-hz, --frames-per-period and --timestep, \
+                     or raise --phase-tolerance",
+                    args.phase_tolerance,
+                    1.0 / (args.frequency_hz * frames as f64)
+                ),
+                FrameRefusal::Frame {
+                    period,
+                    phase,
+                    error,
+                } => format!("{here}, t = {t} s, period {period}, phase {phase}: {error}"),
+            })
         })?;
-        last = Some(Last {
-            dump: d,
-            time: t,
-            walls,
-            radius,
-        });
+        if let Placed::Analysed { walls, .. } = placed {
+            last = Some(Last {
+                dump: d,
+                time: t,
+                walls,
+                radius,
+            });
+        }
     }
+    let skipped = trajectory.skipped();
     let Some(last) = last else {
         return Err(bad_input(format!(
             "{}: no frame to analyse ({read} frames read, {skipped} in the {} transient periods)",
             args.file, args.transient_periods
         )));
     };
-    let criteria = acc.finish().map_err(|e| {
+    let criteria = trajectory.finish().map_err(|e| {
         bad_input(format!(
             "{}: {e} ({read} frames read, {skipped} skipped as transient, {} analysed)",
             args.file,
-            acc.frames()
+            trajectory.analysed()
         ))
     })?;
     // The files first, then the summary: a reader that closes stdout early (`| head`) ends
@@ -275,20 +259,35 @@ fn check_args(args: &Args) -> anyhow::Result<CriteriaConfig> {
     if let Some(dt) = args.timestep {
         positive("timestep", dt, "the integration time step in s")?;
     }
-    if !(args.amplitude_mm.is_finite()
-        && args.amplitude_mm >= 0.0
-        && 2.0 * args.amplitude_mm < args.cell_x_mm)
-    {
-        return Err(bad_input(format!(
-            "--amplitude-mm = {}: need 0 <= A < Lx/2 = {} mm (the study: 2 ... 5)",
-            args.amplitude_mm,
-            0.5 * args.cell_x_mm
-        )));
-    }
     if !args.phase_pi.is_finite() {
         return Err(bad_input(format!(
             "--phase-pi = {}: need a finite number (0 ... 1)",
             args.phase_pi
+        )));
+    }
+    if !(args.amplitude_mm.is_finite() && args.amplitude_mm >= 0.0) {
+        return Err(bad_input(format!(
+            "--amplitude-mm = {}: need A >= 0 (the study: 2 ... 5)",
+            args.amplitude_mm
+        )));
+    }
+    // The engine's rule: the pistons stay 10 bead diameters apart.
+    let (lx, d) = (
+        granclust_cell::mm_to_m(args.cell_x_mm),
+        granclust_cell::mm_to_m(2.0 * args.radius_mm),
+    );
+    if !granclust_cell::amplitude_allowed(
+        lx,
+        d,
+        granclust_cell::mm_to_m(args.amplitude_mm),
+        granclust_cell::pi_to_rad(args.phase_pi),
+    ) {
+        return Err(bad_input(granclust_cell::amplitude_refusal(
+            "--amplitude-mm",
+            args.amplitude_mm,
+            args.phase_pi,
+            lx,
+            d,
         )));
     }
     if args.frames_per_period < 1 {
@@ -396,36 +395,34 @@ fn write_per_particle(path: &Path, last: &Last, threshold: f64) -> anyhow::Resul
         radius: &last.radius,
         walls: last.walls,
     };
-    let volumes = voronoi_volumes(&frame).map_err(|e| {
+    let (volumes, phi, caged) = per_bead(&frame, threshold).map_err(|e| {
         bad_input(format!(
             "{}: frame {} (TIMESTEP {}): {e}",
             d.file, d.index_in_file, d.timestep
         ))
     })?;
-    let phi = local_packing_fractions(&frame, &volumes);
     let mut text = String::from("id,voronoi_volume_m3,local_packing_fraction,caged\n");
     for i in 0..d.len() {
-        let caged = is_caged(last.radius[i], volumes[i], threshold);
         writeln!(
             text,
             "{},{:e},{},{}",
             d.id[i],
             volumes[i],
             phi[i],
-            u8::from(caged)
+            u8::from(caged[i])
         )?;
     }
     write_atomically(path, text.as_bytes())
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`: a reader never
-/// sees a half-written file (the sweep's writer, [`granclust_dataset::store::write_atomic`]),
-/// with an error that says what to check.
+/// Writes `bytes` through the one atomic writer ([`granclust_cell::atomic::write`]): a reader
+/// never sees a half-written file; the error says what to check.
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    granclust_dataset::store::write_atomic(path, bytes, true).map_err(|e| {
+    granclust_cell::atomic::write(path, bytes, true).map_err(|e| {
         bad_input(format!(
-            "cannot write {}: {e} (does the folder exist and is it writable?)",
-            path.display()
+            "cannot write {}: {} (does the folder exist and is it writable?)",
+            path.display(),
+            e.source
         ))
     })
 }
@@ -450,9 +447,9 @@ mod tests {
             timestep: Some(DT),
             radius_mm: 0.5,
             length_unit_m: 1.0,
-            cell_x_mm: 40.0,
-            cell_y_mm: 30.0,
-            cell_z_mm: 30.0,
+            cell_x_mm: granclust_cell::CELL_MM[0],
+            cell_y_mm: granclust_cell::CELL_MM[1],
+            cell_z_mm: granclust_cell::CELL_MM[2],
             slices: 40,
             alpha: 0.05,
             caged_threshold: 0.285,
@@ -491,7 +488,7 @@ mod tests {
     fn dump_and_direct(n: usize) -> (String, Criteria) {
         let a = args(Path::new("unused"), None);
         let cfg = check_args(&a).unwrap();
-        let mut acc = CriteriaAccumulator::new(cfg).unwrap();
+        let mut acc = granclust_analysis::CriteriaAccumulator::new(cfg).unwrap();
         let mut text = String::new();
         for k in 0..9u64 {
             let step = (k as f64 / (F * 3.0 * DT)).round() as u64;
@@ -502,7 +499,8 @@ mod tests {
                 writeln!(text, "{} {:?} {:?} {:?} 0 0 0", i + 1, x[i], y[i], z[i]).unwrap();
             }
             if k >= 3 {
-                let w = Walls::piston_law(t, [0.04, 0.03, 0.03], 0.004, F, std::f64::consts::PI);
+                let w =
+                    Walls::piston_law(t, granclust_cell::CELL_M, 0.004, F, std::f64::consts::PI);
                 let r = vec![5e-4; n];
                 let f = Frame {
                     time: t,

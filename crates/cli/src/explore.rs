@@ -1,4 +1,4 @@
-//! `granclust explore`: adaptive sampling of the gas–cluster boundary (issue #21).
+//! `granclust explore`: adaptive sampling of the gas–cluster boundary (docs/explore.md).
 //!
 //! Live: `--spec S.toml --dir D` runs round after round (`--jobs K` points at once)
 //! until the stopping rule or the budget; `--slurm` instead prints the job array of the
@@ -12,7 +12,6 @@ use std::time::Instant;
 use anyhow::Context;
 use granclust_dataset::explore::{self, Explore, Next};
 use granclust_dataset::slurm;
-use granclust_dataset::store;
 use granclust_dataset::sweep::RunOptions;
 use granclust_explore::acquire::{Criterion, Uncertainty};
 use granclust_explore::oracle::{self, CurveOptions, Oracle};
@@ -228,7 +227,8 @@ fn run_check(
         "agree": explore.criteria.iter().zip(&agree).map(|(c, a)| (c.name(), *a)).collect::<std::collections::BTreeMap<_, _>>(),
     });
     let path = check_dir.join("result.json");
-    store::write_atomic(&path, &serde_json::to_vec_pretty(&result)?, true).map_err(sweep_error)?;
+    granclust_cell::atomic::write(&path, &serde_json::to_vec_pretty(&result)?, true)
+        .map_err(|e| sweep_error(e.into()))?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -322,7 +322,7 @@ fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
     value["restarts"] = serde_json::json!(args.restarts);
     if let Some(out) = &args.out {
         let bytes = serde_json::to_vec_pretty(&value)?;
-        store::write_atomic(out, &bytes, true).map_err(sweep_error)?;
+        granclust_cell::atomic::write(out, &bytes, true).map_err(|e| sweep_error(e.into()))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&value)?);

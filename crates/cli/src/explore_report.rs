@@ -179,7 +179,7 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
             }
             check_rows.push(row);
         }
-        let mut header: Vec<String> = ["N", "A (mm)", "θ/π"].map(String::from).to_vec();
+        let mut header: Vec<String> = granclust_cell::AXIS_LABELS.map(String::from).to_vec();
         header.extend(
             ex.criteria
                 .iter()
@@ -259,6 +259,8 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
         ),
         x_label: axis_label(&ex.domain.axes[kx].name),
         y_label: axis_label(&ex.domain.axes[ky].name),
+        // Counts (N) as integers, as the study's maps print them.
+        integer_axes: (ex.domain.axes[kx].integer, ex.domain.axes[ky].integer),
         xs,
         ys,
         panels,
@@ -341,7 +343,7 @@ fn reference_input(
         }
         table_rows.push(row);
     }
-    let mut header: Vec<String> = ["N", "A (mm)", "θ/π"].map(String::from).to_vec();
+    let mut header: Vec<String> = granclust_cell::AXIS_LABELS.map(String::from).to_vec();
     header.extend(
         ex.criteria
             .iter()

@@ -6,7 +6,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::Context;
+use granclust_dataset::grid::Physics;
 use granclust_dataset::{RunConfig, RunError, RunOptions, RunRecord, run_point_with};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -75,14 +75,13 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// Voronoi caging on every m-th analysed period (all phases kept); 1 = every period.
-    /// The default 10 keeps the criteria at ~16 % of a run's wall time at N = 5643
-    /// (27 % with 5, 100 % with 1).
+    /// The default 10 keeps the criteria a small part of a run's wall time.
     #[arg(long, default_value_t = 10)]
     caging_every: u32,
-    /// Stop as unstable when an overlap exceeds this fraction of d (allowed: (0, 0.5]).
-    /// With Y = 5 MPa a head-on impact at ~1.4 m/s reaches 0.1 d: raise it for dilute,
-    /// strongly driven gases whose beads really move that fast.
-    #[arg(long, default_value_t = 0.10)]
+    /// Stop as unstable when an overlap exceeds this fraction of d (allowed: (0, 0.5]). The
+    /// default is every grid's (the shipped dataset's): with Y = 5 MPa a head-on impact at
+    /// ~1.4 m/s reaches 0.1 d, which dilute, strongly driven gases reach physically.
+    #[arg(long, default_value_t = granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION)]
     max_overlap: f64,
     /// Write LAMMPS-style text dump frames here (OVITO and `granclust analyze` read them).
     #[arg(long)]
@@ -96,10 +95,50 @@ pub struct Args {
     /// Do not draw the progress bar.
     #[arg(long)]
     quiet: bool,
+    /// The run's physics from the `[physics]` table of this TOML file, as grids and explore
+    /// specs take it (frequency_hz, gravity, max_overlap_fraction, material.*, cell.*,
+    /// contact.*; a file of the table's keys alone also reads). Its frequency_hz and
+    /// max_overlap_fraction replace --frequency-hz and --max-overlap.
+    #[arg(long, value_name = "FILE.toml")]
+    physics: Option<PathBuf>,
+    /// One key of the `[physics]` table, on top of --physics: e.g.
+    /// `--set material.shear_modulus=1.923e6`, `--set frequency_hz=30` (repeatable; the value
+    /// in TOML, a bare word as a string).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
 }
 
 impl Args {
-    fn run_config(&self) -> RunConfig {
+    /// The run's physics: `--physics` and `--set` over the flags.
+    fn physics(&self) -> anyhow::Result<Physics> {
+        let text = match &self.physics {
+            None => None,
+            Some(p) => Some(
+                std::fs::read_to_string(p)
+                    .map_err(|e| bad_input(format!("--physics {}: {e}", p.display())))?,
+            ),
+        };
+        let source = self
+            .physics
+            .as_ref()
+            .map_or_else(|| "--set".to_string(), |p| p.display().to_string());
+        Physics::from_table(
+            text.as_deref(),
+            &source,
+            &self.sets,
+            &[
+                ("frequency_hz", self.frequency_hz),
+                ("max_overlap_fraction", self.max_overlap),
+            ],
+        )
+        .map_err(bad_input)
+    }
+
+    fn run_config(&self) -> anyhow::Result<RunConfig> {
+        Ok(self.physics()?.apply_to(self.flags_config()))
+    }
+
+    fn flags_config(&self) -> RunConfig {
         RunConfig {
             n_particles: self.particles,
             amplitude_mm: self.amplitude_mm,
@@ -121,59 +160,40 @@ impl Args {
     }
 }
 
-/// A file written through a temporary sibling, renamed into place only on success.
-pub struct AtomicFile {
-    tmp: tempfile::NamedTempFile,
-    path: PathBuf,
-}
+/// A file written through a temporary sibling, synced and renamed into place only on success
+/// (the one atomic writer's [`granclust_cell::atomic::Pending`]).
+pub struct AtomicFile(granclust_cell::atomic::Pending);
 
 impl AtomicFile {
     pub fn create(path: &Path) -> anyhow::Result<Self> {
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
-            bad_input(format!(
-                "cannot write {}: {e} (does the folder {} exist and is it writable?)",
-                path.display(),
-                dir.display()
-            ))
-        })?;
-        Ok(Self {
-            tmp,
-            path: path.to_path_buf(),
-        })
+        granclust_cell::atomic::Pending::create(path, true)
+            .map(Self)
+            .map_err(|e| {
+                bad_input(format!(
+                    "cannot write {}: {} (does the folder {} exist and is it writable?)",
+                    path.display(),
+                    e.source,
+                    e.path.display()
+                ))
+            })
     }
 
     pub fn writer(&mut self) -> &mut File {
-        self.tmp.as_file_mut()
+        self.0.file()
     }
 
     /// A second handle on the same temporary file (shared offset).
     pub fn handle(&self) -> anyhow::Result<File> {
-        Ok(self.tmp.as_file().try_clone()?)
+        Ok(self.0.handle()?)
     }
 
     pub fn commit(self) -> anyhow::Result<()> {
-        let path = self.path.clone();
-        // tempfile creates 0600; a result file is as readable as any other output.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            self.tmp
-                .as_file()
-                .set_permissions(std::fs::Permissions::from_mode(0o644))?;
-        }
-        self.tmp
-            .persist(&path)
-            .with_context(|| format!("renaming into {}", path.display()))?;
-        Ok(())
+        Ok(self.0.commit()?)
     }
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let cfg = args.run_config();
+    let cfg = args.run_config()?;
     crate::checks::count("--threads", args.threads, true)?;
     // Check and open outputs first: a bad path fails before hours of computing.
     if let Some(p) = &args.out {
@@ -248,11 +268,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let record = match result {
         Ok(r) => r,
         Err(RunError::Config(msg)) => return Err(bad_input(msg)),
+        Err(RunError::Io(e)) => return Err(dump_failed(args.dump.as_deref(), &e)),
         Err(e) => return Err(e.into()),
     };
     if let Some(w) = dump_writer {
         w.into_inner()
-            .map_err(|e| anyhow::anyhow!("flushing the dump: {e}"))?;
+            .map_err(|e| dump_failed(args.dump.as_deref(), e.error()))?;
     }
     if let Some(d) = dump {
         d.commit()?;
@@ -264,6 +285,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         eprintln!("wrote {}", args.out.as_ref().expect("set").display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A dump that could not be written: one message, naming the file (a full disk says "No space
+/// left on device" once).
+fn dump_failed(path: Option<&Path>, e: &std::io::Error) -> anyhow::Error {
+    match path {
+        Some(p) => anyhow::anyhow!("writing the dump {}: {e}", p.display()),
+        None => anyhow::anyhow!("writing the dump: {e}"),
+    }
 }
 
 fn print_summary(r: &RunRecord) {
@@ -305,4 +335,22 @@ fn print_summary(r: &RunRecord) {
         at(r.phi_caged_frame_phase),
         state(r.phi_caged_frame, &granclust_criteria::CAGING_FRAME)
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_disk_while_dumping_says_so_once_naming_the_dump() {
+        let full = std::io::Error::from_raw_os_error(28);
+        let e = dump_failed(Some(Path::new("runs/run.dump")), &full);
+        let text = format!("{e:#}");
+        assert_eq!(text.matches("No space left on device").count(), 1, "{text}");
+        assert!(text.contains("runs/run.dump"), "{text}");
+        // The run's own error, as a chain, says it once too.
+        let run = anyhow::Error::new(RunError::from(std::io::Error::from_raw_os_error(28)));
+        let text = format!("{run:#}");
+        assert_eq!(text.matches("No space left on device").count(), 1, "{text}");
+    }
 }

@@ -1,4 +1,4 @@
-//! Explore folders: an adaptive sweep (issue #21) whose rounds the explorer
+//! Explore folders: an adaptive sweep whose rounds the explorer
 //! (`granclust-explore`) proposes from the runs so far, run by the sweep machinery.
 //!
 //! ```text
@@ -335,7 +335,7 @@ impl Explore {
                 )));
             }
         }
-        let names = ["n_particles", "amplitude_mm", "phase_shift_pi"];
+        let names = granclust_cell::AXIS_NAMES;
         let bounds = [
             &spec.axes.n_particles,
             &spec.axes.amplitude_mm,
@@ -414,11 +414,10 @@ impl Explore {
     /// The run config at a point (N, A, θ/π) with plan index `index`.
     pub fn config(&self, point: &[f64], index: usize) -> RunConfig {
         let s = &self.spec;
-        RunConfig {
+        s.physics.apply_to(RunConfig {
             n_particles: point[0].round() as usize,
             amplitude_mm: point[1],
             phase_shift_pi: point[2],
-            frequency_hz: s.physics.frequency_hz,
             periods: s.protocol.periods,
             transient: s.protocol.transient,
             frames_per_period: s.protocol.frames_per_period,
@@ -428,12 +427,8 @@ impl Explore {
             },
             seed: point_seed(s.seeds.base, index, 0),
             caging_every: s.protocol.caging_every,
-            gravity: s.physics.gravity,
-            max_overlap_fraction: s.physics.max_overlap_fraction,
-            material: s.physics.material.clone(),
-            cell: s.physics.cell.clone(),
-            contact: s.physics.contact,
-        }
+            ..RunConfig::default()
+        })
     }
 
     /// The noise prior of each criterion, in the order of `criteria`.
@@ -549,7 +544,11 @@ pub fn bind(dir: &Path, explore: &Explore) -> Result<(), SweepError> {
             return Ok(());
         }
     }
-    store::write_atomic(&path, explore.text.as_bytes(), true)
+    Ok(granclust_cell::atomic::write(
+        &path,
+        explore.text.as_bytes(),
+        true,
+    )?)
 }
 
 /// The observations of the finished runs (plan order) and how many runs failed.
@@ -585,7 +584,7 @@ pub fn observations(dir: &Path, plan: &Plan) -> Result<(Vec<Observation>, Vec<us
 fn write_round(dir: &Path, round: &Round) -> Result<(), SweepError> {
     let path = round_path(dir, round.round);
     let json = serde_json::to_vec_pretty(round).map_err(|e| SweepError::io(&path, e.into()))?;
-    store::write_atomic(&path, &json, true)
+    Ok(granclust_cell::atomic::write(&path, &json, true)?)
 }
 
 /// Extends the plan with the runs of `round` (no-op when it already holds them).
@@ -891,7 +890,7 @@ pub fn plan_check(
     };
     std::fs::create_dir_all(store::points_dir(&check)).map_err(|e| SweepError::io(&check, e))?;
     let json = serde_json::to_vec_pretty(&out).map_err(|e| SweepError::io(&pred_path, e.into()))?;
-    store::write_atomic(&pred_path, &json, false)?;
+    granclust_cell::atomic::write(&pred_path, &json, false)?;
     let base = splitmix64(explore.spec.seeds.base ^ CHECK_TAG);
     let plan = Plan {
         format: PLAN_FORMAT,

@@ -51,12 +51,6 @@ use granclust_dem::contact::ContactLaw;
 
 use crate::record::{DEFAULT_SEED, RunConfig};
 
-/// Bead diameter d (m). SPEC §1.
-pub const BEAD_DIAMETER_M: f64 = 1.0e-3;
-/// Piston distance at rest Lx (m). SPEC §1.
-pub const CELL_LX_M: f64 = 40.0e-3;
-/// Cell cross-section side Ly = Lz (m). SPEC §1.
-pub const CELL_LYZ_M: f64 = 30.0e-3;
 /// Largest fill fraction Φ a grid may ask for. Random sequential insertion of
 /// spheres jams at Φ ≈ 0.384 (Zhang & Torquato, Phys. Rev. E 88, 053312, 2013) and
 /// becomes impractically slow well before; the reference grid stops at 8.2 %.
@@ -78,10 +72,10 @@ const MAX_AXIS_LEN: usize = 10_000;
 /// allocated for it.
 pub const MAX_PLAN_POINTS: usize = 1_000_000;
 
-/// Fill fraction Φ = N π d³ / (6 Lx Ly Lz) of N beads in the cell at rest (SPEC §1).
+/// Fill fraction Φ = N π d³ / (6 Lx Ly Lz) of N beads in the VIP-Gran cell at rest (SPEC §1;
+/// [`granclust_cell::fill_fraction`]).
 pub fn fill_fraction(n_particles: usize) -> f64 {
-    n_particles as f64 * std::f64::consts::PI * BEAD_DIAMETER_M.powi(3)
-        / (6.0 * CELL_LX_M * CELL_LYZ_M * CELL_LYZ_M)
+    granclust_cell::vipgran_fill_fraction(n_particles as f64)
 }
 
 /// splitmix64 (Steele, Lea & Flood 2014): a bijective 64-bit mixer.
@@ -245,9 +239,8 @@ pub struct Physics {
     #[serde(default)]
     pub gravity: [f64; 3],
     /// Largest overlap, as a fraction of d, before a run stops as unstable.
-    /// Default: 0.10 (the engine's). See `data/README.md` for why the shipped
-    /// dataset raises it: with the soft Y = 5 MPa of SPEC §1, 0.1 d is reached by
-    /// a physical 1.4 m/s head-on impact.
+    /// Default: 0.25, the engine's and the shipped dataset's (see `data/README.md`: with the
+    /// soft Y = 5 MPa of SPEC §1, 0.1 d is reached by a physical 1.4 m/s head-on impact).
     #[serde(default = "default_max_overlap")]
     pub max_overlap_fraction: f64,
     /// Bead and wall material, SI units, e.g. `material = { diameter = 0.002, density =
@@ -257,7 +250,7 @@ pub struct Physics {
     #[serde(default)]
     pub material: Material,
     /// The cell at rest (m), e.g. `cell = { lx = 0.06 }` (keys lx, ly, lz). Default: SPEC §1's
-    /// 0.040 × 0.030 × 0.030.
+    /// cell (`granclust_cell::CELL_M`).
     #[serde(default)]
     pub cell: Cell,
     /// The contact law, e.g. `contact = { damping = "viscoelastic_tensile", tangential =
@@ -268,6 +261,88 @@ pub struct Physics {
 }
 
 impl Physics {
+    /// The run `cfg` with this physics (frequency, gravity, overlap limit, material, cell,
+    /// contact law): how a grid, an explore spec, `simulate --physics` and Python's
+    /// `simulate(physics=...)` give a run its physics.
+    pub fn apply_to(&self, cfg: RunConfig) -> RunConfig {
+        RunConfig {
+            frequency_hz: self.frequency_hz,
+            gravity: self.gravity,
+            max_overlap_fraction: self.max_overlap_fraction,
+            material: self.material.clone(),
+            cell: self.cell.clone(),
+            contact: self.contact,
+            ..cfg
+        }
+    }
+
+    /// The `[physics]` table of a TOML text (a grid, an explore spec, or a file holding only
+    /// the table, with or without the `[physics]` header), then each `KEY=VALUE` of `sets`
+    /// (a key of the table, dotted: `material.shear_modulus=1.923e6`, `frequency_hz=30`,
+    /// `contact.damping="viscoelastic_tensile"`; the value in TOML) on top, then the `defaults`
+    /// (e.g. the command line's `frequency_hz`) for the keys neither names. `source` names the
+    /// file in errors.
+    pub fn from_table(
+        text: Option<&str>,
+        source: &str,
+        sets: &[String],
+        defaults: &[(&str, f64)],
+    ) -> Result<Self, GridError> {
+        let parse = |message: String| GridError::Parse {
+            path: source.to_string(),
+            message,
+        };
+        let mut table = match text {
+            None => toml::Table::new(),
+            Some(t) => {
+                let mut whole: toml::Table = t
+                    .parse()
+                    .map_err(|e: toml::de::Error| parse(e.to_string()))?;
+                match whole.remove("physics") {
+                    Some(toml::Value::Table(p)) => p,
+                    Some(_) => return Err(parse("`physics` is not a table".into())),
+                    // A file of the table's keys alone, without the header.
+                    None => whole,
+                }
+            }
+        };
+        for set in sets {
+            let (key, value) = set.split_once('=').ok_or_else(|| {
+                parse(format!(
+                    "--set {set}: give KEY=VALUE, e.g. material.shear_modulus=1.923e6"
+                ))
+            })?;
+            let value: toml::Value =
+                toml::from_str::<toml::Table>(&format!("v = {}", value.trim()))
+                    .ok()
+                    .and_then(|mut t| t.remove("v"))
+                    // A bare word is a string: contact.damping=viscoelastic_tensile.
+                    .unwrap_or_else(|| toml::Value::String(value.trim().to_string()));
+            let parts: Vec<&str> = key.trim().split('.').collect();
+            let mut at = &mut table;
+            for part in &parts[..parts.len() - 1] {
+                let next = at
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                at = next
+                    .as_table_mut()
+                    .ok_or_else(|| parse(format!("--set {set}: physics.{part} is not a table")))?;
+            }
+            at.insert(parts[parts.len() - 1].to_string(), value);
+        }
+        for (key, value) in defaults {
+            table
+                .entry(key.to_string())
+                .or_insert(toml::Value::Float(*value));
+        }
+        Physics::deserialize(toml::Value::Table(table)).map_err(|e| {
+            parse(format!(
+                "[physics]: {e}; the keys are frequency_hz, gravity, max_overlap_fraction, \
+                 material.*, cell.* and contact.* (SI units)"
+            ))
+        })
+    }
+
     /// Whether the material and the cell are SPEC §1's (the grid's own N and A checks assume
     /// them; otherwise the engine's checks decide).
     pub fn is_reference_cell(&self) -> bool {
@@ -435,11 +510,10 @@ impl Grid {
                 index,
                 grid_index,
                 replica,
-                config: RunConfig {
+                config: spec.physics.apply_to(RunConfig {
                     n_particles: n_particles[i_n],
                     amplitude_mm: amplitude_mm[i_a],
                     phase_shift_pi: phase_shift_pi[i_t],
-                    frequency_hz: spec.physics.frequency_hz,
                     periods: spec.protocol.periods,
                     transient: spec.protocol.transient,
                     frames_per_period: spec.protocol.frames_per_period,
@@ -449,12 +523,8 @@ impl Grid {
                     },
                     seed: point_seed(base, grid_index, replica),
                     caging_every: spec.protocol.caging_every,
-                    gravity: spec.physics.gravity,
-                    max_overlap_fraction: spec.physics.max_overlap_fraction,
-                    material: spec.physics.material.clone(),
-                    cell: spec.physics.cell.clone(),
-                    contact: spec.physics.contact,
-                },
+                    ..RunConfig::default()
+                }),
             }
         };
 
@@ -686,20 +756,35 @@ fn validate_values(
     if let Some(&n) = n_particles.iter().find(|&&n| reference && n > max_n) {
         return Err(format!(
             "axes.n_particles: N = {n} beads (fill fraction {:.1} %) cannot be inserted in the \
-             40×30×30 mm cell; the limit is N ≤ {max_n} (Φ ≤ {:.0} %)",
+             {}×{}×{} mm cell; the limit is N ≤ {max_n} (Φ ≤ {:.0} %)",
             100.0 * fill_fraction(n),
+            granclust_cell::CELL_MM[0],
+            granclust_cell::CELL_MM[1],
+            granclust_cell::CELL_MM[2],
             100.0 * MAX_FILL_FRACTION
         ));
     }
-    let max_a_mm = 0.5 * (CELL_LX_M - BEAD_DIAMETER_M) * 1e3;
-    if let Some(a) = amplitude_mm
-        .iter()
-        .find(|&&a| !(a > 0.0 && (!reference || a < max_a_mm)))
-    {
+    if let Some(a) = amplitude_mm.iter().find(|&&a| a.is_nan() || a <= 0.0) {
         return Err(format!(
-            "axes.amplitude_mm: A = {a} mm; allowed 0 < A < {max_a_mm} mm (the pistons must \
-             stay more than one bead diameter apart)"
+            "axes.amplitude_mm: A = {a} mm; give amplitudes > 0 mm (the study: 2 ... 5)"
         ));
+    }
+    // The engine's rule (granclust_cell::amplitude_allowed: the pistons stay 10 d apart), asked
+    // here so that a grid it would refuse point by point is refused before anything runs.
+    let (lx, d) = (spec.physics.cell.lx, spec.physics.material.diameter);
+    for &p in phase_shift_pi {
+        let theta = granclust_cell::pi_to_rad(p);
+        if let Some(&a) = amplitude_mm.iter().find(|&&a| {
+            !granclust_cell::amplitude_allowed(lx, d, granclust_cell::mm_to_m(a), theta)
+        }) {
+            return Err(granclust_cell::amplitude_refusal(
+                "axes.amplitude_mm",
+                a,
+                p,
+                lx,
+                d,
+            ));
+        }
     }
     if let Some(p) = phase_shift_pi
         .iter()
@@ -951,7 +1036,10 @@ mod tests {
     #[test]
     fn max_overlap_fraction_defaults_to_the_engine_and_is_range_checked() {
         let g = parse(SMALL).unwrap();
-        assert_eq!(g.points[0].config.max_overlap_fraction, 0.10);
+        assert_eq!(
+            g.points[0].config.max_overlap_fraction,
+            granclust_dem::config::DEFAULT_MAX_OVERLAP_FRACTION
+        );
         let g = parse(&(SMALL.to_string() + "[physics]\nmax_overlap_fraction = 0.25\n")).unwrap();
         assert!(
             g.points

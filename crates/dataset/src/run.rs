@@ -47,12 +47,19 @@ pub enum RunError {
     /// The simulation became unstable or the analysis failed.
     #[error("{0}")]
     Failed(String),
-    /// Writing the trajectory dump failed.
+    /// Writing the trajectory dump failed. The message holds the I/O error's, so the error
+    /// names no source of its own (a full chain then says "No space left on device" once).
     #[error("writing the dump: {0}")]
-    Io(#[from] std::io::Error),
+    Io(std::io::Error),
     /// [`RunOptions::cancel`] was set (Ctrl-C in the Python package).
     #[error("cancelled after {0} frames")]
     Cancelled(u64),
+}
+
+impl From<std::io::Error> for RunError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
 }
 
 /// Options that change how a run is executed, not its result.
@@ -92,8 +99,8 @@ impl Default for RunOptions<'_> {
 pub fn sim_config(cfg: &RunConfig, threads: usize) -> SimConfig {
     let mut sim = SimConfig::vipgran(
         cfg.n_particles,
-        cfg.amplitude_mm * 1e-3,
-        cfg.phase_shift_pi * std::f64::consts::PI,
+        granclust_cell::mm_to_m(cfg.amplitude_mm),
+        granclust_cell::pi_to_rad(cfg.phase_shift_pi),
     );
     sim.frequency = cfg.frequency_hz;
     sim.dt = match cfg.dt_s {

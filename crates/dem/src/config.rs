@@ -3,17 +3,20 @@
 //!
 //! All quantities are SI. Defaults are the VIP-Gran values of SPEC §1.
 
+use granclust_cell::piston;
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{ContactLaw, PairConstants};
 use crate::error::ConfigError;
 use crate::hertz_theory;
+pub use crate::material::Material;
 
 /// Largest fill fraction of the insertion volume that random sequential insertion
 /// reaches reliably (the RSA jamming limit for spheres is 0.38; we stop well short).
 pub const MAX_INSERTION_FILL: f64 = 0.30;
-/// Smallest allowed gap between the pistons, in diameters (issue #2: "within 10 d").
-pub const MIN_PISTON_GAP_DIAMETERS: f64 = 10.0;
+/// Smallest allowed gap between the pistons, in diameters (the cell's rule, kept in
+/// [`granclust_cell::MIN_PISTON_GAP_DIAMETERS`]).
+pub const MIN_PISTON_GAP_DIAMETERS: f64 = granclust_cell::MIN_PISTON_GAP_DIAMETERS;
 /// Smallest impact speed the automatic time step is sized for (m/s).
 pub const MIN_DESIGN_IMPACT_SPEED: f64 = 1.0;
 /// The largest expected impact speed is this many times the peak piston speed 2πFA
@@ -21,51 +24,6 @@ pub const MIN_DESIGN_IMPACT_SPEED: f64 = 1.0;
 pub const PISTON_SPEED_FACTOR: f64 = 2.0;
 /// A fixed δt above tc / this is refused.
 pub const MAX_DT_FRACTION: f64 = 10.0;
-
-/// Material of the beads and of the walls (the walls are the same material).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Material {
-    /// Bead diameter d (m). Default: 1e-3.
-    pub diameter: f64,
-    /// Density (kg/m³). Default: 8730 (bronze).
-    pub density: f64,
-    /// Young's modulus Y (Pa). Default: 5e6.
-    pub youngs_modulus: f64,
-    /// Shear modulus G (Pa). Default: 1e6 (as in the reference simulations, not Y/2(1+ν)).
-    pub shear_modulus: f64,
-    /// Poisson's ratio ν, in [0, 0.5). Default: 0.3.
-    pub poisson_ratio: f64,
-    /// Coefficient of restitution e, in (0, 1]. Default: 0.85 (particle–particle and particle–wall).
-    pub restitution: f64,
-    /// Friction coefficient μ ≥ 0. Default: 0.4 (particle–particle and particle–wall).
-    pub friction: f64,
-}
-
-impl Default for Material {
-    fn default() -> Self {
-        Self {
-            diameter: 1e-3,
-            density: 8730.0,
-            youngs_modulus: 5e6,
-            shear_modulus: 1e6,
-            poisson_ratio: 0.3,
-            restitution: 0.85,
-            friction: 0.4,
-        }
-    }
-}
-
-impl Material {
-    /// Bead radius (m).
-    pub fn radius(&self) -> f64 {
-        0.5 * self.diameter
-    }
-    /// Bead mass m = ρ π d³ / 6 (kg). Default material: 4.571e-6.
-    pub fn mass(&self) -> f64 {
-        self.density * std::f64::consts::PI * self.diameter.powi(3) / 6.0
-    }
-}
 
 /// The cell at rest: pistons at x = ±Lx/2, fixed walls at y = ±Ly/2, z = ±Lz/2.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,11 +39,8 @@ pub struct Cell {
 
 impl Default for Cell {
     fn default() -> Self {
-        Self {
-            lx: 0.040,
-            ly: 0.030,
-            lz: 0.030,
-        }
+        let [lx, ly, lz] = granclust_cell::CELL_M;
+        Self { lx, ly, lz }
     }
 }
 
@@ -152,15 +107,17 @@ pub struct SimConfig {
     /// Verlet-list skin, in diameters. Default: 0.4.
     pub skin_diameters: f64,
     /// Largest overlap a step may produce, as a fraction of d, before it is declared
-    /// unstable ([`crate::StepError::Overlap`]), in (0, 0.5]. Default: 0.10 (issue #2).
-    /// With the soft Y = 5 MPa of SPEC §1 a head-on Hertz impact reaches 10 % of d at
-    /// about 1.2 m/s bead–wall and 1.4 m/s bead–bead, speeds that dilute gases at
-    /// A ≥ 3.5 mm reach physically (Fermi acceleration): raise it to accept them.
+    /// unstable ([`crate::StepError::Overlap`]), in (0, 0.5]. Default: 0.25, the value of
+    /// every shipped grid. With the soft Y = 5 MPa of SPEC §1 a head-on Hertz impact reaches
+    /// 10 % of d at about 1.2 m/s bead–wall and 1.4 m/s bead–bead, speeds that dilute gases
+    /// at A ≥ 3.5 mm reach physically (Fermi acceleration).
     pub max_overlap_fraction: f64,
 }
 
-/// Default of [`SimConfig::max_overlap_fraction`]: 10 % of d (issue #2).
-pub const DEFAULT_MAX_OVERLAP_FRACTION: f64 = 0.10;
+/// Default of [`SimConfig::max_overlap_fraction`], and of every run (grids, explore specs,
+/// `simulate`, Python): 25 % of d, the value the shipped dataset was computed with, so that a
+/// shipped point rerun with the defaults does not stop where its record did not.
+pub const DEFAULT_MAX_OVERLAP_FRACTION: f64 = 0.25;
 /// Largest accepted [`SimConfig::max_overlap_fraction`] (an overlap of half a diameter).
 pub const MAX_OVERLAP_FRACTION_LIMIT: f64 = 0.5;
 
@@ -306,32 +263,24 @@ impl SimConfig {
                 name: "max_overlap_fraction",
                 value: f,
                 allowed: "(0, 0.5]",
-                fix: "use the default 0.1, or e.g. 0.2 to accept faster physical impacts".into(),
+                fix: "use the default 0.25, or e.g. 0.4 to accept faster physical impacts".into(),
             });
         }
 
         let d = m.diameter;
-        let limit = MIN_PISTON_GAP_DIAMETERS * d;
-        let sin_half = (0.5 * self.phase_shift).sin().abs();
         let moving = self.piston_motion == PistonMotion::Sinusoidal;
-        let swing = if moving {
-            2.0 * self.amplitude * sin_half
-        } else {
-            0.0
-        };
-        let min_gap = self.cell.lx - swing;
-        if min_gap < limit || self.cell.lx < limit {
-            let max_amplitude = if sin_half > 0.0 {
-                ((self.cell.lx - limit) / (2.0 * sin_half)).max(0.0)
-            } else {
-                0.0
-            };
+        let swing_amplitude = if moving { self.amplitude } else { 0.0 };
+        if !granclust_cell::amplitude_allowed(self.cell.lx, d, swing_amplitude, self.phase_shift) {
             return Err(ConfigError::PistonsTooClose {
                 amplitude: self.amplitude,
                 phase_shift: self.phase_shift,
-                min_gap,
-                limit,
-                max_amplitude,
+                min_gap: granclust_cell::min_piston_gap(
+                    self.cell.lx,
+                    swing_amplitude,
+                    self.phase_shift,
+                ),
+                limit: MIN_PISTON_GAP_DIAMETERS * d,
+                max_amplitude: granclust_cell::max_amplitude(self.cell.lx, d, self.phase_shift),
             });
         }
         if self.cell.ly < 2.0 * d || self.cell.lz < 2.0 * d {
@@ -404,22 +353,22 @@ impl SimConfig {
             threads,
             pp,
             pw,
-            fill_fraction: self.n_particles as f64 * vp
-                / (self.cell.lx * self.cell.ly * self.cell.lz),
+            fill_fraction: granclust_cell::fill_fraction(
+                self.n_particles as f64,
+                d,
+                [self.cell.lx, self.cell.ly, self.cell.lz],
+            ),
         })
     }
 }
 
-/// Closed-form piston positions (x_left = x2(t), x_right = x1(t)) (m) at time t (s).
+/// Closed-form piston positions (x_left = x2(t), x_right = x1(t)) (m) at time t (s): the law
+/// of [`granclust_cell::piston`], or the pistons held at ±Lx/2.
 pub(crate) fn piston_positions(c: &SimConfig, t: f64) -> (f64, f64) {
     match c.piston_motion {
         PistonMotion::Fixed => (-0.5 * c.cell.lx, 0.5 * c.cell.lx),
         PistonMotion::Sinusoidal => {
-            let w = 2.0 * std::f64::consts::PI * c.frequency;
-            (
-                -0.5 * c.cell.lx + c.amplitude * (w * t + c.phase_shift).sin(),
-                0.5 * c.cell.lx + c.amplitude * (w * t).sin(),
-            )
+            piston::positions(c.cell.lx, c.amplitude, c.frequency, c.phase_shift, t)
         }
     }
 }
@@ -428,13 +377,7 @@ pub(crate) fn piston_positions(c: &SimConfig, t: f64) -> (f64, f64) {
 pub(crate) fn piston_velocities(c: &SimConfig, t: f64) -> (f64, f64) {
     match c.piston_motion {
         PistonMotion::Fixed => (0.0, 0.0),
-        PistonMotion::Sinusoidal => {
-            let w = 2.0 * std::f64::consts::PI * c.frequency;
-            (
-                c.amplitude * w * (w * t + c.phase_shift).cos(),
-                c.amplitude * w * (w * t).cos(),
-            )
-        }
+        PistonMotion::Sinusoidal => piston::velocities(c.amplitude, c.frequency, c.phase_shift, t),
     }
 }
 

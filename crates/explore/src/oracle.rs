@@ -12,6 +12,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use granclust_cell::dataset_csv::DatasetCsv;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -91,7 +92,7 @@ impl Oracle {
             path: path.display().to_string(),
             message,
         };
-        let mut reader = csv::Reader::from_path(path).map_err(|e| err(e.to_string()))?;
+        let csv = DatasetCsv::read(path).map_err(|e| err(e.message))?;
         let mut index: HashMap<[u64; 3], usize> = HashMap::new();
         let mut points = Vec::new();
         // Per criterion (Criterion::ALL order): the first row's value at each point and the
@@ -99,12 +100,14 @@ impl Oracle {
         let mut first: [Vec<f64>; 4] = Default::default();
         let mut groups: [Vec<Vec<f64>>; 4] = Default::default();
         let mut frame_columns = [true, true];
-        for (line, row) in reader.deserialize::<Row>().enumerate() {
-            let r = row.map_err(|e| err(format!("row {}: {e}", line + 2)))?;
+        for row in csv.rows() {
+            let r: Row = row
+                .deserialize(csv.header())
+                .map_err(|e| err(format!("line {}: {e}", row.line)))?;
             let (Some(d), Some(p)) = (r.delta_min, r.phi_caged) else {
                 return Err(err(format!(
-                    "row {}: delta_min or phi_caged is empty; the oracle needs both criteria",
-                    line + 2
+                    "line {}: delta_min or phi_caged is empty; the oracle needs both criteria",
+                    row.line
                 )));
             };
             let key = [
@@ -136,7 +139,7 @@ impl Oracle {
         if points.is_empty() {
             return Err(err("no rows".into()));
         }
-        let names = ["n_particles", "amplitude_mm", "phase_shift_pi"];
+        let names = granclust_cell::AXIS_NAMES;
         let axes = (0..3)
             .map(|k| Axis {
                 name: names[k].into(),

@@ -22,6 +22,21 @@ use crate::{Criterion, MlError, SplitKind};
 
 /// Name of the format, in every manifest.
 pub const BUNDLE_FORMAT: &str = "granclust-model-bundle";
+/// How the shipped bundle compiled into the library is named (`build.rs`: the repository's
+/// `data/models` when it was built).
+pub const SHIPPED_LABEL: &str = "(built in: data/models)";
+
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/shipped_models.rs"));
+}
+
+/// The shipped bundle compiled in (`build.rs`), the default of `predict` and of Python's
+/// `load_models()`; `None` for a build without the repository's `data/models`.
+pub fn shipped() -> Option<Result<Bundle, MlError>> {
+    (!embedded::SHIPPED_FILES.is_empty())
+        .then(|| Bundle::from_files(SHIPPED_LABEL, embedded::SHIPPED_FILES))
+}
+
 /// Version of the format this code writes and reads.
 pub const BUNDLE_FORMAT_VERSION: u32 = 1;
 /// The manifest's file name.
@@ -29,8 +44,8 @@ pub const MANIFEST: &str = "manifest.json";
 /// Sane range of N for `predict`: 1 … the number of 1 mm beads that fill the 40 × 30 × 30 mm
 /// cell at random close packing (0.64 × 36000 mm³ / (π/6 mm³) ≈ 44000).
 pub const SANE_N: [f64; 2] = [1.0, 44_000.0];
-/// Sane range of A (mm) for `predict`: above 0 and below half the 40 mm piston distance.
-pub const SANE_A_MM: [f64; 2] = [0.0, 20.0];
+/// Sane range of A (mm) for `predict`: above 0 and below half the piston distance Lx at rest.
+pub const SANE_A_MM: [f64; 2] = [0.0, 0.5 * granclust_cell::CELL_MM[0]];
 /// Sane range of θ/π for `predict`.
 pub const SANE_PHASE_PI: [f64; 2] = [0.0, 2.0];
 
@@ -116,32 +131,19 @@ fn scaling_of_cls(k: ClassifierKind) -> &'static str {
     }
 }
 
-/// Permissions of written files (the temporary files start as 0600).
-#[cfg(unix)]
-const FILE_MODE: u32 = 0o644;
 /// Permissions of the bundle folder (the staging folder starts as 0700).
 #[cfg(unix)]
 const DIR_MODE: u32 = 0o755;
 
-/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+/// Writes `bytes` to `path` through the one atomic writer ([`granclust_cell::atomic::write`]:
+/// a synced temp file in the same folder, then a rename), creating the folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MlError> {
-    use std::io::Write;
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| MlError::io(dir, e))?;
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| MlError::io(dir, e))?;
-    tmp.write_all(bytes).map_err(|e| MlError::io(path, e))?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(FILE_MODE))
-            .map_err(|e| MlError::io(path, e))?;
-    }
-    tmp.persist(path).map_err(|e| MlError::io(path, e.error))?;
-    Ok(())
+    granclust_cell::atomic::write(path, bytes, true).map_err(|e| MlError::io(e.path, e.source))
 }
 
 /// Picks, per criterion, the fitted split to store: the interpolation split when it was run

@@ -68,8 +68,9 @@ def simulate(
     seed=None,
     threads=0,
     caging_every=10,
-    max_overlap=0.10,
+    max_overlap=_DEFAULT_RUN["max_overlap_fraction"],
     frames_every=0,
+    physics=None,
 ):
     """One DEM run with the criteria computed live, as `granclust simulate` (same options, same
     defaults). Returns the run record as a dict: `delta_min`, `phi_caged`, `state_ks`,
@@ -80,7 +81,9 @@ def simulate(
     overlap)... With `frames_every` = K > 0 it also holds `times` (F,) and `positions`
     (F, N, 3): the bead positions (m) of every K-th frame, transient included (the frames of
     `simulate --dump FILE --dump-every K`). The GIL is released while it runs; Ctrl-C raises
-    KeyboardInterrupt at the next frame."""
+    KeyboardInterrupt at the next frame. `physics` = a dict of the keys of a grid's `[physics]`
+    table (`{"material": {"shear_modulus": 1.923e6}}`, `{"frequency_hz": 30}`...), as
+    `simulate --physics FILE.toml` / `--set KEY=VALUE`."""
     cfg = dict(_DEFAULT_RUN)
     cfg.update(
         n_particles=int(n_particles),
@@ -97,7 +100,10 @@ def simulate(
     )
     if int(frames_every) < 0:
         raise ValueError(f"frames_every = {frames_every}: give 0 (no frames) or K >= 1")
-    text, times, frames = _granclust.simulate(json.dumps(cfg), int(threads), int(frames_every))
+    config_json = json.dumps(cfg)
+    if physics is not None:
+        config_json = _granclust.with_physics(config_json, json.dumps(dict(physics)))
+    text, times, frames = _granclust.simulate(config_json, int(threads), int(frames_every))
     record = _arrays(json.loads(text))
     if frames is not None:
         record["times"] = times
@@ -116,7 +122,7 @@ def criteria(
     frequency_hz=15.0,
     frames_per_period=60,
     transient_periods=0,
-    cell_mm=(40.0, 30.0, 30.0),
+    cell_mm=tuple(_granclust.CELL_MM),
     slices=40,
     alpha=0.05,
     caged_threshold=0.285,
@@ -133,13 +139,17 @@ def criteria(
     `delta`, `caged_fraction`, `profile`...), `frames_analysed`, `frames_skipped_transient`, and for the last analysed frame
     `voronoi_volumes` (m³), `local_packing_fractions` and `caged` (N,) arrays, as
     `analyze --per-particle`."""
-    lx = float(cell_mm[0])
-    if not (math.isfinite(amplitude_mm) and amplitude_mm >= 0 and 2 * amplitude_mm < lx):
-        raise ValueError(
-            f"amplitude_mm = {amplitude_mm}: need 0 <= A < Lx/2 = {0.5 * lx} mm (the study: 2 ... 5)"
-        )
     if not math.isfinite(phase_pi):
         raise ValueError(f"phase_pi = {phase_pi}: need a finite number (0 ... 1)")
+    if not (math.isfinite(amplitude_mm) and amplitude_mm >= 0):
+        raise ValueError(f"amplitude_mm = {amplitude_mm}: need A >= 0 (the study: 2 ... 5)")
+    # The engine's rule (the pistons stay 10 bead diameters apart), asked of the Rust side.
+    # As `analyze`: d = 2 × radius_mm.
+    refusal = _granclust.amplitude_refusal(
+        "amplitude_mm", float(cell_mm[0]), 2 * float(radius_mm), float(amplitude_mm), float(phase_pi)
+    )
+    if refusal is not None:
+        raise ValueError(refusal)
     if not (frequency_hz > 0 and math.isfinite(frequency_hz)):
         raise ValueError(f"frequency_hz = {frequency_hz}: need a finite value > 0 (VIP-Gran: 15)")
     if not 0 < phase_tolerance < 0.5:
@@ -204,8 +214,10 @@ class Models:
     `granclust predict` uses: the best regressor and classifier of each criterion, or `model`."""
 
     def __init__(self, path=None, model=None):
-        self.path = str(_MODELS if path is None else path)
-        self._models = _granclust.Models(self.path, model)
+        # Without a path: the shipped bundle compiled into the extension (works away from the
+        # clone, as `granclust predict`).
+        self.path = _MODELS if path is None else str(path)
+        self._models = _granclust.Models(None if path is None else self.path, model)
         self.manifest = json.loads(self._models.manifest_json())
 
     def predict(self, n_particles, amplitude_mm=None, phase_pi=None):
@@ -217,7 +229,7 @@ class Models:
         frame_in = None
         if amplitude_mm is None and phase_pi is None:
             frame_in = n_particles
-            n, a, p = (frame_in[k] for k in ("n_particles", "amplitude_mm", "phase_shift_pi"))
+            n, a, p = (frame_in[k] for k in _granclust.AXIS_NAMES)
         else:
             n, a, p = n_particles, amplitude_mm, phase_pi
         n, a, p = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (n, a, p)))
@@ -237,7 +249,8 @@ class Models:
 
 
 def load_models(path=None, model=None):
-    """The model bundle at `path` (default: the shipped `data/models`)."""
+    """The model bundle at `path` (default: the shipped bundle, compiled in as in `granclust
+    predict`)."""
     return Models(path, model)
 
 
