@@ -114,6 +114,18 @@ fn a_spec_the_engine_would_refuse_exits_2_at_plan_time() {
     }
 }
 
+/// `granclust report --explore DIR --out OUT`, which must succeed; returns OUT.
+fn explore_report(dir: &Path, out: &Path) -> std::path::PathBuf {
+    crate::succeed(
+        granclust()
+            .args(["report", "--explore"])
+            .arg(dir)
+            .arg("--out")
+            .arg(out),
+    );
+    out.to_path_buf()
+}
+
 fn rounds(dir: &Path) -> Vec<serde_json::Value> {
     let mut out = Vec::new();
     for k in 0.. {
@@ -198,14 +210,7 @@ fn check_points_are_predicted_before_they_run_and_compared_after() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
     assert_eq!(plan["points"].as_array().unwrap().len(), 7);
     // The report draws the map with its runs and check points.
-    let report = tmp.path().join("report");
-    crate::succeed(
-        granclust()
-            .args(["report", "--explore"])
-            .arg(&dir)
-            .arg("--out")
-            .arg(&report),
-    );
+    let report = explore_report(&dir, &tmp.path().join("report"));
     assert!(report.join("figures/explore-map.png").is_file());
     let md = std::fs::read_to_string(report.join("index.md")).unwrap();
     assert!(md.contains("7 finished runs in 2 rounds"), "{md}");
@@ -359,14 +364,7 @@ fn an_exploration_maps_the_frame_wise_criteria_from_its_runs_own_records() {
         assert!(r["delta_min_frame"].as_f64().unwrap() <= r["delta_min"].as_f64().unwrap());
         assert!(r["phi_caged_frame"].as_f64().unwrap() >= r["phi_caged"].as_f64().unwrap());
     }
-    let report = tmp.path().join("report");
-    crate::succeed(
-        granclust()
-            .args(["report", "--explore"])
-            .arg(&dir)
-            .arg("--out")
-            .arg(&report),
-    );
+    let report = explore_report(&dir, &tmp.path().join("report"));
     let md = std::fs::read_to_string(report.join("index.md")).unwrap();
     assert!(
         md.contains("ks_frame") && md.contains("caging_frame"),

@@ -17,8 +17,8 @@ fn shipped_csv() -> PathBuf {
     repo().join("data/vipgran-693.csv")
 }
 
-#[test]
-fn shipped_dataset_rows_are_what_collect_makes_of_their_point_records() {
+/// The CSV `granclust sweep collect` makes of the committed point records now.
+fn collect_shipped_records() -> String {
     let dir = tempfile::tempdir().unwrap();
     let fresh = dir.path().join("fresh.csv");
     crate::succeed(
@@ -28,7 +28,12 @@ fn shipped_dataset_rows_are_what_collect_makes_of_their_point_records() {
             .arg("--out")
             .arg(&fresh),
     );
-    let fresh = std::fs::read_to_string(&fresh).unwrap();
+    std::fs::read_to_string(&fresh).unwrap()
+}
+
+#[test]
+fn shipped_dataset_rows_are_what_collect_makes_of_their_point_records() {
+    let fresh = collect_shipped_records();
     let shipped = std::fs::read_to_string(shipped_csv()).unwrap();
     let fresh_rows: std::collections::HashSet<&str> = fresh.lines().collect();
     let shipped_rows: Vec<&str> = shipped.lines().collect();
@@ -72,16 +77,7 @@ fn collect_writes_both_ks_estimators_and_the_frame_wise_one_gives_the_papers_tra
     // The reference study at θ = π: "a transition … for 3700 particles happens at A ≈ 2 mm.
     // With A ≈ 5 mm, the same transition occurs already at a fill fraction of 2.7 %"
     // (N = 1834). Re-derived from the committed records' per-period series.
-    let dir = tempfile::tempdir().unwrap();
-    let fresh = dir.path().join("fresh.csv");
-    crate::succeed(
-        granclust()
-            .args(["sweep", "collect", "--dir"])
-            .arg(repo().join("data/sweeps/vipgran-693"))
-            .arg("--out")
-            .arg(&fresh),
-    );
-    let csv = std::fs::read_to_string(&fresh).unwrap();
+    let csv = collect_shipped_records();
     let (n2, d2) = first_ks_cluster(&csv, "delta_min_frame", 2.0).unwrap();
     let (n5, d5) = first_ks_cluster(&csv, "delta_min_frame", 5.0).unwrap();
     assert_eq!(
