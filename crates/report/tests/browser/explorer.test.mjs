@@ -24,6 +24,9 @@ const POINTS = [
   [3167, 3.125, 0.75],
 ];
 
+// The criteria of the shipped study, both estimators of each.
+const CRITERIA = ["ks", "ks_frame", "caging", "caging_frame"];
+
 function predict(n, a, t) {
   const out = spawnSync(bin, ["predict", "--particles", String(n), "--amplitude-mm", String(a),
     "--phase-pi", String(t), "--models", models], { encoding: "utf8" });
@@ -33,10 +36,11 @@ function predict(n, a, t) {
     assert.ok(line, `no ${crit} line in:\n${out.stdout}`);
     return line.match(re)[1];
   };
-  return {
-    ks: { value: grab("ks", /= ([+-]\d+\.\d+) \(/), p: grab("ks", /P\(cluster\) = (\d\.\d+)/) },
-    caging: { value: grab("caging", /= ([+-]\d+\.\d+) \(/), p: grab("caging", /P\(cluster\) = (\d\.\d+)/) },
-  };
+  const both = (crit) => ({
+    value: grab(crit, /= ([+-]\d+\.\d+) \(/),
+    p: grab(crit, /P\(cluster\) = (\d\.\d+)/),
+  });
+  return Object.fromEntries(CRITERIA.map((c) => [c, both(c)]));
 }
 
 test("explorer.html works in Chromium and reads out what predict prints", async () => {
@@ -67,7 +71,10 @@ test("explorer.html works in Chromium and reads out what predict prints", async 
 
     for (const [n, a, t] of POINTS) {
       const expected = predict(n, a, t);
-      for (const [ci, crit] of [["0", "ks"], ["1", "caging"]]) {
+      for (const crit of CRITERIA) {
+        // The page lists every criterion of the bundle; pick this one by its id.
+        const ci = await page.evaluate((id) => String(D.criteria.findIndex((c) => c.id === id)), crit);
+        assert.notEqual(ci, "-1", `the page has no criterion ${crit}`);
         await page.selectOption("#criterion", ci);
         const where = await page.evaluate(([n, a, t]) => {
           const i = D.n.indexOf(n), j = D.a.indexOf(a), k = D.theta.indexOf(t);
