@@ -427,6 +427,21 @@ fn with_physics(config_json: &str, physics_json: &str) -> PyResult<String> {
     serde_json::to_string(&physics.apply_to(cfg)).map_err(value_error)
 }
 
+/// The dataset CSV at `path` through the one reader of the CLI and the study
+/// (`granclust_cell::dataset_csv`: cells trimmed, a ragged row an error naming it): the header
+/// and each row's cells as text.
+#[pyfunction]
+fn dataset_csv(path: &str) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
+    let csv = granclust_cell::dataset_csv::DatasetCsv::read(std::path::Path::new(path))
+        .map_err(value_error)?;
+    let width = csv.columns().len();
+    let rows = csv
+        .rows()
+        .map(|r| (0..width).map(|c| r.text(c).to_string()).collect())
+        .collect();
+    Ok((csv.columns(), rows))
+}
+
 #[pymodule]
 fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(version, m)?)?;
@@ -437,6 +452,7 @@ fn _granclust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(amplitude_refusal, m)?)?;
     m.add_function(wrap_pyfunction!(piston_positions, m)?)?;
     m.add_function(wrap_pyfunction!(with_physics, m)?)?;
+    m.add_function(wrap_pyfunction!(dataset_csv, m)?)?;
     m.add("CELL_MM", granclust_cell::CELL_MM.to_vec())?;
     m.add("BEAD_DIAMETER_MM", granclust_cell::BEAD_DIAMETER_M * 1e3)?;
     m.add("AXIS_NAMES", granclust_cell::AXIS_NAMES.to_vec())?;

@@ -11,7 +11,6 @@ Every function calls the same Rust code as the CLI, so its numbers are the CLI's
 units of π, as on the command line. Bad input raises ValueError with the CLI's message.
 """
 
-import csv
 import json
 import math
 
@@ -263,11 +262,10 @@ def read_dataset(path=None, as_frame=None):
     is installed (or `as_frame=True`), else a dict of numpy arrays (numbers as float or int,
     the rest as str)."""
     path = _DATASET if path is None else str(path)
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
+    # The CLI's and the study's reader (trimmed cells, ragged rows refused), not a second one.
+    header, body = _granclust.dataset_csv(path)
+    if not header:
         raise ValueError(f"{path}: empty file")
-    header, body = rows[0], rows[1:]
     columns = {}
     for j, name in enumerate(header):
         values = [r[j] for r in body]
