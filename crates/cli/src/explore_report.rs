@@ -324,11 +324,7 @@ fn reference_input(
                 Criterion::KsFrame => r.delta_min_frame,
                 Criterion::CagingFrame => r.phi_caged_frame,
             };
-            let state = match value {
-                Some(v) if p.criterion.is_cluster(p.criterion.transform(v)) => "cluster",
-                Some(_) => "gas",
-                None => "not measured",
-            };
+            let state = value.map_or("not measured", |v| p.criterion.definition().state(v));
             if state == p.state {
                 same[k] += 1;
             }

@@ -319,11 +319,8 @@ fn print_summary(r: &RunRecord) {
         r.state_caging
     );
     // The frame-wise estimators (docs/physics.md, "The two KS estimators").
-    let state = |v: Option<f64>, c: &granclust_criteria::Definition| match v {
-        Some(v) if c.is_cluster(v) => "cluster",
-        Some(_) => "gas",
-        None => "—",
-    };
+    let state =
+        |v: Option<f64>, c: &granclust_criteria::Definition| v.map_or("—", |v| c.state(v));
     let at =
         |psi: Option<f64>| psi.map_or_else(String::new, |p| format!("  at ψ = {:.0}°", deg(p)));
     println!(

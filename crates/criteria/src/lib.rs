@@ -69,6 +69,15 @@ impl Definition {
         }
     }
 
+    /// The state `value` means, as run records and reports name it: `"cluster"` or `"gas"`.
+    pub fn state(&self, value: f64) -> &'static str {
+        if self.is_cluster(value) {
+            "cluster"
+        } else {
+            "gas"
+        }
+    }
+
     /// The rule in words, e.g. `delta_min < 0`.
     pub fn rule(&self) -> String {
         let op = match self.side {
@@ -185,6 +194,7 @@ mod tests {
         assert!(KS.is_cluster(-1e-12) && !KS.is_cluster(0.0));
         assert!(CAGING.is_cluster(0.050_001) && !CAGING.is_cluster(0.05));
         assert!(KS_FRAME.is_cluster(-0.0013) && !CAGING_FRAME.is_cluster(0.0));
+        assert_eq!((KS.state(-0.01), CAGING.state(0.01)), ("cluster", "gas"));
     }
 
     #[test]

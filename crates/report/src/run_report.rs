@@ -66,11 +66,7 @@ pub fn write_run_report(
                 name.to_string(),
                 value.map_or("—".into(), |v| fmt(v, 5)),
                 phase.map_or("—".into(), |p| fmt(p / std::f64::consts::PI, 3)),
-                match value {
-                    Some(v) if c.is_cluster(v) => "cluster".into(),
-                    Some(_) => "gas".into(),
-                    None => "not recorded".into(),
-                },
+                value.map_or("not recorded", |v| c.state(v)).into(),
             ]
         };
     let section = Section {
