@@ -251,6 +251,13 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
         ex.spec.physics.frequency_hz,
         ex.spec.physics.gravity
     )];
+    if let Some(l) = ex.spec.physics.shape.aspect_ratio() {
+        input.map_notes.push(format!(
+            "Particles: rods (spherocylinders) of aspect ratio ℓ = {l}; N counts the beads whose fill fraction \
+             the rods take, and the criteria are the rods' own (KS of their packing profile, caging on \
+             set-Voronoi cells: docs/physics.md §6)."
+        ));
+    }
     input.map = Some(ExploreMap {
         title: format!(
             "explored map · {} · {} runs · {fixed_note}",

@@ -95,14 +95,18 @@ pub fn explorer_data(bundle: &Bundle, dataset: Option<&Path>) -> anyhow::Result<
     };
     let d = &bundle.manifest.dataset;
     Ok(ExplorerData {
-        title: "granclust phase-diagram explorer".into(),
+        title: format!(
+            "granclust phase-diagram explorer{}",
+            rods_title(d.aspect_ratio)
+        ),
         source: format!(
             "Predictions of the model bundle {} (trained on {}, {} rows), granclust {}; the \
-             values under the pointer are those `granclust predict` prints at the node.",
+             values under the pointer are those `granclust predict` prints at the node.{}",
             bundle.dir.display(),
             d.path,
             d.rows,
-            granclust_dataset::run::VERSION
+            granclust_dataset::run::VERSION,
+            rods_source(d.aspect_ratio)
         ),
         n,
         a,
@@ -250,13 +254,17 @@ pub fn explore_data(dir: &Path) -> anyhow::Result<ExplorerData> {
         })
         .collect();
     Ok(ExplorerData {
-        title: "granclust explored phase diagram".into(),
+        title: format!(
+            "granclust explored phase diagram{}",
+            rods_title(ex.spec.physics.shape.aspect_ratio())
+        ),
         source: format!(
             "The surrogates of the explore folder {} after {} runs, granclust {}: the posterior \
-             mean of each criterion and P(cluster) under it.",
+             mean of each criterion and P(cluster) under it.{}",
             dir.display(),
             obs.len(),
-            granclust_dataset::run::VERSION
+            granclust_dataset::run::VERSION,
+            rods_source(ex.spec.physics.shape.aspect_ratio())
         ),
         n,
         a,
@@ -264,5 +272,21 @@ pub fn explore_data(dir: &Path) -> anyhow::Result<ExplorerData> {
         fill: granclust_cell::VIPGRAN_FILL_INPUTS,
         criteria,
         runs,
+    })
+}
+
+/// The title's suffix for rods (empty for beads).
+fn rods_title(aspect_ratio: Option<f64>) -> String {
+    aspect_ratio.map_or(String::new(), |l| format!(": rods of ℓ = {l}"))
+}
+
+/// What N means for rods, in the page's source line (empty for beads).
+fn rods_source(aspect_ratio: Option<f64>) -> String {
+    aspect_ratio.map_or(String::new(), |l| {
+        format!(
+            " The particles are spherocylinders of aspect ratio ℓ = {l}; N counts the beads whose fill \
+             fraction the rods take (N = 3738 is 534 rods of ℓ = 5), and the criteria are the rods' \
+             (docs/physics.md §6)."
+        )
     })
 }

@@ -28,6 +28,10 @@ pub struct Args {
     /// CSV of points (columns n_particles, amplitude_mm, phase_shift_pi) instead of one point.
     #[arg(long, conflicts_with_all = ["particles", "amplitude_mm", "phase_pi"])]
     pub grid: Option<PathBuf>,
+    /// Rods: their aspect ratio ℓ, which must be the one the bundle was trained on (a bundle of a
+    /// rod dataset answers for its ℓ only; a bead bundle for beads only). Leave it out for beads.
+    #[arg(long)]
+    pub aspect_ratio: Option<f64>,
     /// Bundle folder. Default: $GRANCLUST_MODELS, else the shipped bundle (the repository's
     /// data/models, compiled into the binary).
     #[arg(long)]
@@ -57,8 +61,86 @@ fn locate(flag: Option<PathBuf>) -> anyhow::Result<Bundle> {
     )))
 }
 
+/// Refuses points of other particles than those a bundle was trained on (`trained`, `asked`: the
+/// aspect ratios, None = beads), naming both and the fix; `what` names the points.
+pub fn check_particles(trained: Option<f64>, asked: Option<f64>, what: &str) -> anyhow::Result<()> {
+    use granclust_ml::study::particles;
+    match (trained, asked) {
+        (None, None) => Ok(()),
+        (Some(t), Some(a)) if t == a => Ok(()),
+        (Some(t), None) => Err(bad_input(format!(
+            "{what} are beads, but the bundle was trained on {}: add --aspect-ratio {t}, or use a bead bundle \
+             (the shipped one, or `--models DIR` of a study on beads)",
+            particles(Some(t))
+        ))),
+        (None, Some(a)) => Err(bad_input(format!(
+            "{what} are {}, but the bundle was trained on beads: train one on rods (`granclust study --dataset \
+             RODS.csv --out DIR`, e.g. data/rods/explore-l5.csv) and pass `--models DIR`",
+            particles(Some(a))
+        ))),
+        (Some(t), Some(a)) => Err(bad_input(format!(
+            "{what} are {}, but the bundle was trained on {}: the models take N, A, θ for one shape; use \
+             --aspect-ratio {t}, or a bundle trained on rods of ℓ = {a}",
+            particles(Some(a)),
+            particles(Some(t))
+        ))),
+    }
+}
+
+/// The particles of a `--grid` CSV: its `aspect_ratio` column when it has one (one value in
+/// every row), which must agree with `flag`; else `flag`.
+pub fn grid_aspect_ratio(path: &std::path::Path, flag: Option<f64>) -> anyhow::Result<Option<f64>> {
+    let bytes = std::fs::read(path)?;
+    let csv = granclust_cell::dataset_csv::DatasetCsv::from_bytes(path, &bytes)
+        .map_err(|e| bad_input(e.to_string()))?;
+    let Some(c) = csv.column(granclust_ml::table::ASPECT_RATIO_COLUMN) else {
+        return Ok(flag);
+    };
+    let mut found: Option<Option<f64>> = None;
+    for record in csv.rows() {
+        let text = record.text(c);
+        let here = if text.is_empty() {
+            None
+        } else {
+            Some(text.parse::<f64>().map_err(|_| {
+                bad_input(format!(
+                    "{} row {}: aspect_ratio = {text:?} is not a number; give ℓ ≥ 1 for rods, or leave the cell empty for beads",
+                    path.display(),
+                    record.row
+                ))
+            })?)
+        };
+        match found {
+            None => found = Some(here),
+            Some(first) if first != here => {
+                return Err(bad_input(format!(
+                    "{}: rows of different particles ({} and {}, row {}); predict one shape at a time",
+                    path.display(),
+                    granclust_ml::study::particles(first),
+                    granclust_ml::study::particles(here),
+                    record.row
+                )));
+            }
+            Some(_) => {}
+        }
+    }
+    let of_file = found.flatten();
+    if let (Some(f), Some(g)) = (flag, of_file)
+        && f != g
+    {
+        return Err(bad_input(format!(
+            "--aspect-ratio {f} but {} holds rods of ℓ = {g}: leave --aspect-ratio out, or give {g}",
+            path.display()
+        )));
+    }
+    Ok(of_file.or(flag))
+}
+
 fn print_text(bundle: &Bundle, answers: &[Answer]) {
     let d = &bundle.manifest.dataset;
+    if d.aspect_ratio.is_some() {
+        println!("particles: {}", d.particles());
+    }
     println!(
         "models: {} (trained on {}, {} rows{})",
         bundle
@@ -114,7 +196,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ));
         }
     };
+    let asked = match &args.grid {
+        // A grid CSV's own `aspect_ratio` column (a dataset of rod runs) says its particles.
+        Some(grid) => grid_aspect_ratio(grid, args.aspect_ratio)?,
+        None => args.aspect_ratio,
+    };
     let bundle = locate(args.models)?;
+    check_particles(bundle.manifest.dataset.aspect_ratio, asked, "the points")?;
     let predictor = bundle.predictor(args.model.as_deref()).map_err(ml_error)?;
     let answers = predictor.answer(&points).map_err(ml_error)?;
     if args.json {

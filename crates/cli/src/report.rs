@@ -146,6 +146,15 @@ pub fn report_study(
         .and_then(|d| Bundle::open(d).ok())
         .map(BundlePredictor);
     let dataset_path = dataset.clone().or_else(|| recorded_dataset(&results));
+    // A dataset of other particles than the bundle's (rods against beads, or another ℓ).
+    if let (Some(b), Some(d)) = (&bundle, &dataset) {
+        let of_file = crate::predict::grid_aspect_ratio(d, None)?;
+        crate::predict::check_particles(
+            b.0.manifest.dataset.aspect_ratio,
+            of_file,
+            &format!("the runs of --dataset {}", d.display()),
+        )?;
+    }
     let (answer, explorer) = match &bundle {
         Some(b) => {
             let data = crate::explorer::explorer_data(&b.0, dataset_path.as_deref())?;

@@ -728,3 +728,97 @@ fn same_rod_criteria(a: &serde_json::Value, b: &serde_json::Value, other: &str) 
         &format!("S, {other}"),
     );
 }
+
+/// A grid with `[physics] shape` runs rods in a sweep: the point record carries the rods'
+/// criteria and figures, and the dataset CSV an `aspect_ratio` column; an explore spec takes the
+/// key too, and a bad ℓ or a rod too long for the cell is refused at plan time with exit 2.
+#[test]
+fn a_rod_grid_sweeps_rods_into_a_dataset_with_its_aspect_ratio() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = |l: &str, n: &str| {
+        format!(
+            "name = \"rods\"\n[axes]\nn_particles = [{n}]\namplitude_mm = [3.0]\nphase_shift_pi = [1.0]\n\
+             [protocol]\nperiods = 3\ntransient = 1\nframes_per_period = 6\ncaging_every = 1\n\
+             [physics]\nshape = {{ kind = \"spherocylinder\", aspect_ratio = {l} }}\n"
+        )
+    };
+    let path = dir.path().join("rods.toml");
+    std::fs::write(&path, grid("5.0", "1834")).unwrap();
+    let sweep = dir.path().join("sweep");
+    let g = path.to_str().unwrap();
+    let s = sweep.to_str().unwrap();
+    crate::succeed(granclust().args(["sweep", "plan", "--grid", g, "--dir", s]));
+    crate::succeed(granclust().args([
+        "sweep",
+        "run",
+        "--dir",
+        s,
+        "--jobs",
+        "1",
+        "--threads",
+        "1",
+        "--no-progress",
+    ]));
+    let point: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(sweep.join("points/00000.json")).unwrap()).unwrap();
+    let record = &point["record"];
+    assert_eq!(record["config"]["shape"]["aspect_ratio"], 5.0);
+    // 1834 beads' fill fraction in rods of ℓ = 5: 262 rods (granclust_rods::config::rods_at_bead_fill).
+    assert_eq!(record["rods"]["n_rods"], 262);
+    assert!(
+        record["delta_min"].is_f64() && record["phi_caged"].is_f64(),
+        "{record}"
+    );
+    // 2 analysed periods, caging on both, at phases 0 and 6 of 6 frames a period (stride 6).
+    assert_eq!(record["caged_fraction"].as_array().unwrap().len(), 1);
+    assert_eq!(record["series"].as_array().unwrap().len(), 2);
+    let csv = dir.path().join("rods.csv");
+    crate::succeed(granclust().args([
+        "sweep",
+        "collect",
+        "--dir",
+        s,
+        "--out",
+        csv.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert!(lines.next().unwrap().ends_with(",aspect_ratio"), "{text}");
+    assert!(lines.next().unwrap().ends_with(",5.0"), "{text}");
+
+    let other = dir.path().join("other");
+    let plan_refused = |l: &str, wanted: &[&str]| {
+        std::fs::write(&path, grid(l, "1834")).unwrap();
+        refused(
+            &[
+                "sweep",
+                "plan",
+                "--grid",
+                g,
+                "--dir",
+                other.to_str().unwrap(),
+            ],
+            wanted,
+        );
+    };
+    plan_refused("0.5", &["shape.aspect_ratio = 0.5", "[1, 50]"]);
+    plan_refused("20.0", &["physics.shape (rods of ℓ = 20", "ℓ ≤ 15"]);
+    let spec = dir.path().join("explore.toml");
+    std::fs::write(
+        &spec,
+        "name = \"rods\"\ncriteria = [\"ks\", \"caging\"]\n[axes]\nn_particles = { min = 1834, max = 3738 }\n\
+         amplitude_mm = 3.0\nphase_shift_pi = 1.0\n[protocol]\nperiods = 3\ntransient = 1\nframes_per_period = 6\n\
+         [physics]\nshape = { kind = \"spherocylinder\", aspect_ratio = 40.0 }\n[explore]\nbudget = 2\ninitial = 2\nbatch = 1\n",
+    )
+    .unwrap();
+    refused(
+        &[
+            "explore",
+            "--spec",
+            spec.to_str().unwrap(),
+            "--dir",
+            other.to_str().unwrap(),
+        ],
+        &["physics.shape (rods of ℓ = 40"],
+    );
+}

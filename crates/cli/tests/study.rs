@@ -125,3 +125,109 @@ fn study_refuses_a_dataset_with_a_missing_column_with_exit_code_2() {
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("theta"));
 }
+
+/// A dataset CSV of rods for the plumbing of `study` and `predict` (not physics): the shipped
+/// bead dataset's rows at θ/π ∈ {0.5, 1} with an `aspect_ratio` column of `l`, as `sweep
+/// collect` writes it for rod runs.
+fn rod_csv(dir: &Path, name: &str, l: &[&str]) -> PathBuf {
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/vipgran-693.csv");
+    let text = std::fs::read_to_string(shipped).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let theta = header
+        .split(',')
+        .position(|c| c == "phase_shift_pi")
+        .unwrap();
+    let mut out = format!("{header},aspect_ratio\n");
+    let rows = lines.filter(|r| ["0.5", "1.0"].contains(&r.split(',').nth(theta).unwrap()));
+    for (k, row) in rows.enumerate() {
+        out.push_str(&format!("{row},{}\n", l[k % l.len()]));
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+#[test]
+fn a_rod_dataset_is_studied_and_predict_answers_for_its_aspect_ratio_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rods");
+    crate::succeed(
+        granclust()
+            .args(["study", "--quiet", "--splits", "interpolation"])
+            .arg("--dataset")
+            .arg(rod_csv(dir.path(), "rods.csv", &["5.0"]))
+            .arg("--out")
+            .arg(&out),
+    );
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("models/manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["dataset"]["aspect_ratio"], 5.0);
+    let point = [
+        "predict",
+        "--particles",
+        "4000",
+        "--amplitude-mm",
+        "3",
+        "--phase-pi",
+        "1",
+    ];
+    let output = crate::succeed(
+        granclust()
+            .args(point)
+            .args(["--aspect-ratio", "5"])
+            .arg("--models")
+            .arg(&out),
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains("rods of ℓ = 5") && stdout.contains("P(cluster)"),
+        "{stdout}"
+    );
+    // Beads (no --aspect-ratio), another ℓ, and rods against the shipped bead bundle: exit 2,
+    // naming both shapes and the fix.
+    for (extra, models, expect) in [
+        (vec![], Some(&out), "add --aspect-ratio 5"),
+        (vec!["--aspect-ratio", "3"], Some(&out), "rods of ℓ = 3"),
+        (vec!["--aspect-ratio", "5"], None, "trained on beads"),
+    ] {
+        let mut cmd = granclust();
+        cmd.args(point).args(&extra).env_remove("GRANCLUST_MODELS");
+        if let Some(m) = models {
+            cmd.arg("--models").arg(m);
+        }
+        let output = cmd.output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{extra:?}: {stderr}");
+        assert!(stderr.contains(expect), "{extra:?}: {stderr}");
+    }
+    // The bead dataset against the rod bundle in a report: exit 2, naming the mismatch.
+    let beads = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/vipgran-693.csv");
+    let output = granclust()
+        .args(["report", "--results"])
+        .arg(&out)
+        .arg("--dataset")
+        .arg(&beads)
+        .arg("--out")
+        .arg(dir.path().join("report"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("are beads") && stderr.contains("ℓ = 5"),
+        "{stderr}"
+    );
+    // Rows of two aspect ratios are two datasets.
+    let output = granclust()
+        .args(["study", "--quiet"])
+        .arg("--dataset")
+        .arg(rod_csv(dir.path(), "mixed.csv", &["5.0", "3.0"]))
+        .arg("--out")
+        .arg(dir.path().join("mixed"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("rows of different particles"), "{stderr}");
+}

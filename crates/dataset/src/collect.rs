@@ -98,7 +98,15 @@ pub struct DatasetRow {
     /// of the reference physics stay as they are.
     #[serde(skip)]
     pub physics: String,
+    /// The rods' aspect ratio ℓ (`physics.shape`); `None` for beads. Written as the column
+    /// [`ASPECT_RATIO_COLUMN`] (after the dynamic ones, before `physics`) only when some row is a
+    /// rod run, so that a bead dataset keeps its columns byte for byte.
+    #[serde(skip)]
+    pub aspect_ratio: Option<f64>,
 }
+
+/// The column of the rods' aspect ratio ℓ, in a dataset holding rod runs.
+pub const ASPECT_RATIO_COLUMN: &str = "aspect_ratio";
 
 /// The columns of the dynamic criteria, after [`COLUMNS`] (before `physics`).
 pub const DYNAMIC_COLUMNS: [&str; 4] = [
@@ -223,6 +231,7 @@ pub fn row_of_record(record: &serde_json::Value) -> Result<DatasetRow, String> {
             label_immobile: frame_label(r.immobile_layers, &granclust_criteria::IMMOBILE),
             label_transport: frame_label(r.transport_ratio, &granclust_criteria::TRANSPORT),
         },
+        aspect_ratio: r.config.shape.aspect_ratio(),
         physics: r.config.physics_key(),
     })
 }
@@ -232,6 +241,7 @@ pub fn row_of_record(record: &serde_json::Value) -> Result<DatasetRow, String> {
 pub fn csv_bytes(rows: &[DatasetRow]) -> std::io::Result<Vec<u8>> {
     let other_physics = rows.iter().any(|r| !r.physics.is_empty());
     let dynamic = rows.iter().any(|r| !r.dynamic.is_empty());
+    let rods = rows.iter().any(|r| r.aspect_ratio.is_some());
     let mut writer = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
@@ -239,22 +249,48 @@ pub fn csv_bytes(rows: &[DatasetRow]) -> std::io::Result<Vec<u8>> {
     if dynamic {
         header.extend(DYNAMIC_COLUMNS);
     }
+    if rods {
+        header.push(ASPECT_RATIO_COLUMN);
+    }
     if other_physics {
         header.push(PHYSICS_COLUMN);
     }
     writer.write_record(&header)?;
     for row in rows {
-        // A tuple of the row and its extra columns serialises as one record, the struct's
-        // fields first.
-        match (dynamic, other_physics) {
-            (true, true) => writer.serialize((row, &row.dynamic, &row.physics))?,
-            (true, false) => writer.serialize((row, &row.dynamic))?,
-            (false, true) => writer.serialize((row, &row.physics))?,
-            (false, false) => writer.serialize(row)?,
+        // Each part through the same serializer, so that a value prints the same whichever
+        // extra columns the dataset has.
+        let mut record = fields(row)?;
+        if dynamic {
+            record.extend(&fields(&row.dynamic)?);
         }
+        if rods {
+            record.extend(&fields([row.aspect_ratio])?);
+        }
+        if other_physics {
+            record.extend(&fields([&row.physics])?);
+        }
+        writer.write_record(&record)?;
     }
     writer
         .into_inner()
+        .map_err(|e| std::io::Error::other(e.to_string()))
+}
+
+/// The CSV fields of one serialisable part of a row.
+fn fields<T: Serialize>(part: T) -> std::io::Result<csv::StringRecord> {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    w.serialize(part)?;
+    let bytes = w
+        .into_inner()
+        .map_err(|e| std::io::Error::other(e.to_string()))?;
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(bytes.as_slice())
+        .records()
+        .next()
+        .unwrap_or_else(|| Ok(csv::StringRecord::new()))
         .map_err(|e| std::io::Error::other(e.to_string()))
 }
 
@@ -359,6 +395,7 @@ mod tests {
             label_caging_frame: None,
             dynamic: Default::default(),
             physics: String::new(),
+            aspect_ratio: None,
         };
         w.serialize(&row).unwrap();
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();

@@ -265,9 +265,6 @@ impl Explore {
 
     /// Parses and validates spec TOML; `path` names it in errors.
     pub fn from_toml(text: &str, path: &str) -> Result<Self, SweepError> {
-        if let Some(message) = crate::grid::shape_refusal(text) {
-            return Err(invalid(path, message));
-        }
         let spec: ExploreSpec = toml::from_str(text).map_err(|e| invalid(path, e.to_string()))?;
         let s = &spec.explore;
         let bad = |m: String| invalid(path, m);

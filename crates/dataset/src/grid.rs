@@ -78,24 +78,6 @@ pub fn fill_fraction(n_particles: usize) -> f64 {
     granclust_cell::vipgran_fill_fraction(n_particles as f64)
 }
 
-/// The refusal of a `[physics] shape` key other than the beads in a grid or an explore spec:
-/// `granclust simulate` takes rods (`--shape spherocylinder`, or the key in `--physics`), sweeps
-/// and explore run beads only. `None` when the text has no such key (or does not parse: the
-/// parser names that error).
-pub fn shape_refusal(text: &str) -> Option<String> {
-    let table: toml::Table = text.parse().ok()?;
-    let shape = table.get("physics")?.as_table()?.get("shape")?;
-    let kind = shape.get("kind").and_then(|k| k.as_str());
-    Some(match kind {
-        Some("sphere") => "physics.shape = { kind = \"sphere\" }: sweeps and explore run beads already; remove the key".to_string(),
-        _ => format!(
-            "physics.shape = {shape}: rods in sweep grids and explore specs are not supported yet (sweeps and explore run \
-             beads); run rods one at a time with `granclust simulate --shape spherocylinder --aspect-ratio 5` (or this key \
-             in `simulate --physics FILE`), and remove the key here"
-        ),
-    })
-}
-
 /// splitmix64 (Steele, Lea & Flood 2014): a bijective 64-bit mixer.
 pub fn splitmix64(x: u64) -> u64 {
     let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -280,6 +262,10 @@ pub struct Physics {
     /// Default: SPEC §1's.
     #[serde(default)]
     pub contact: ContactLaw,
+    /// The particle shape, e.g. `shape = { kind = "spherocylinder", aspect_ratio = 5 }`: rods
+    /// at the fill fraction of `n_particles` beads, on the rod engine. Default: beads.
+    #[serde(default)]
+    pub shape: granclust_rods::config::Shape,
 }
 
 impl Physics {
@@ -294,6 +280,7 @@ impl Physics {
             material: self.material.clone(),
             cell: self.cell.clone(),
             contact: self.contact,
+            shape: self.shape,
             ..cfg
         }
     }
@@ -389,6 +376,7 @@ impl Default for Physics {
             material: Material::default(),
             cell: Cell::default(),
             contact: ContactLaw::default(),
+            shape: Default::default(),
         }
     }
 }
@@ -498,12 +486,6 @@ impl Grid {
 
     /// Parses and validates grid TOML; `path` only names the source in errors.
     pub fn from_toml(text: &str, path: &str) -> Result<Self, GridError> {
-        if let Some(message) = shape_refusal(text) {
-            return Err(GridError::Invalid {
-                path: path.to_string(),
-                message,
-            });
-        }
         let spec: GridSpec = toml::from_str(text).map_err(|e| GridError::Parse {
             path: path.to_string(),
             message: format!(
@@ -630,7 +612,16 @@ impl Grid {
         }
         // Another material or cell: the engine's own checks (material ranges, insertion
         // fill, piston swing against Lx, δt) on every grid point, errors keyed by section.
-        if !spec.physics.is_reference_cell() {
+        if let Some(l) = spec.physics.shape.aspect_ratio() {
+            for p in points.iter().filter(|p| p.replica == 0) {
+                crate::rods::setup(&p.config, 1, l, None).map_err(|e| {
+                    invalid(format!(
+                        "physics.shape (rods of ℓ = {l} at N = {}, A = {} mm, θ/π = {}): {e}",
+                        p.config.n_particles, p.config.amplitude_mm, p.config.phase_shift_pi
+                    ))
+                })?;
+            }
+        } else if !spec.physics.is_reference_cell() {
             for p in points.iter().filter(|p| p.replica == 0) {
                 crate::run::sim_config(&p.config, 1)
                     .validate()
@@ -874,6 +865,9 @@ fn validate_values(
             granclust_dem::config::MAX_OVERLAP_FRACTION_LIMIT
         ));
     }
+    if let Some(l) = spec.physics.shape.aspect_ratio() {
+        granclust_rods::config::check_aspect_ratio(l).map_err(|e| format!("physics.{e}"))?;
+    }
     if spec.seeds.per_point == 0 {
         return Err("seeds.per_point = 0: give at least 1".into());
     }
@@ -904,19 +898,24 @@ mod tests {
     "#;
 
     #[test]
-    fn a_rod_shape_in_a_grid_is_refused_naming_simulate() {
+    fn a_rod_shape_in_a_grid_reaches_its_runs_and_a_bad_aspect_ratio_is_refused() {
         let rods = format!(
             "{SMALL}\n[physics]\nshape = {{ kind = \"spherocylinder\", aspect_ratio = 5.0 }}\n"
         );
-        let e = Grid::from_toml(&rods, "g.toml").unwrap_err().to_string();
-        assert!(
-            e.contains("physics.shape") && e.contains("simulate --shape spherocylinder"),
-            "{e}"
+        let g = Grid::from_toml(&rods, "g.toml").unwrap();
+        assert_eq!(
+            g.spec.physics.shape,
+            granclust_rods::config::Shape::Spherocylinder { aspect_ratio: 5.0 }
         );
-        let beads = format!("{SMALL}\n[physics]\nshape = {{ kind = \"sphere\" }}\n");
-        let e = Grid::from_toml(&beads, "g.toml").unwrap_err().to_string();
-        assert!(e.contains("remove the key"), "{e}");
-        assert!(Grid::from_toml(SMALL, "g.toml").is_ok());
+        let bad = format!(
+            "{SMALL}\n[physics]\nshape = {{ kind = \"spherocylinder\", aspect_ratio = 0.5 }}\n"
+        );
+        let e = Grid::from_toml(&bad, "g.toml").unwrap_err().to_string();
+        assert!(e.contains("0.5") && e.contains("[1, 50]"), "{e}");
+        assert_eq!(
+            Grid::from_toml(SMALL, "g.toml").unwrap().spec.physics.shape,
+            granclust_rods::config::Shape::Sphere
+        );
     }
 
     fn parse(text: &str) -> Result<Grid, GridError> {

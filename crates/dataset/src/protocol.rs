@@ -230,6 +230,7 @@ mod tests {
             label_caging_frame: None,
             dynamic: Default::default(),
             physics: String::new(),
+            aspect_ratio: None,
         }
     }
 

@@ -3,6 +3,7 @@
 
 use granclust_dem::config::{Cell, Material};
 use granclust_dem::contact::ContactLaw;
+use granclust_rods::config::Shape;
 use serde::{Deserialize, Serialize};
 
 /// Everything that defines one run. Units are in the field names
@@ -66,6 +67,16 @@ pub struct RunConfig {
     /// thresholds by 3 standard errors: `crate::run::decided`).
     #[serde(default, skip_serializing_if = "Stop::is_full")]
     pub stop: Stop,
+    /// The particle shape: beads (the default, left out of the JSON so that earlier records and
+    /// plans read and compare unchanged) or rods (`physics.shape = { kind = "spherocylinder",
+    /// aspect_ratio = 5 }`), which take the fill fraction of `n_particles` beads and run on the
+    /// rod engine (`crate::rods::run_point`).
+    #[serde(default, skip_serializing_if = "is_sphere")]
+    pub shape: Shape,
+}
+
+fn is_sphere(s: &Shape) -> bool {
+    *s == Shape::Sphere
 }
 
 /// When a run's analysis ends ([`RunConfig::stop`]).
@@ -168,6 +179,7 @@ impl Default for RunConfig {
             cell: Cell::default(),
             contact: ContactLaw::default(),
             stop: Stop::Full,
+            shape: Shape::Sphere,
         }
     }
 }
@@ -297,4 +309,8 @@ pub struct RunRecord {
     /// being those of that prefix (absent when the run went the protocol's full length).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped_after: Option<u32>,
+    /// A rod run's own figures (ℓ, the rod count, how caging was sampled, the nematic order);
+    /// absent for beads. Its criteria above are the rods' (`crate::rods::run_point`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rods: Option<crate::rods::RodSummary>,
 }

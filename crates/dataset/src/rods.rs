@@ -14,6 +14,8 @@ use granclust_rods::record::{RodKs, RodRunRecord};
 use granclust_rods::{RodWorld, order, slab};
 
 use crate::RunConfig;
+use crate::record::RunRecord;
+use crate::run::RunError;
 
 /// The rod configuration of a run: `cfg` with `n_rods` rods (default: the fill fraction of
 /// `cfg.n_particles` beads) of aspect ratio `aspect_ratio`, validated. Errors name the value,
@@ -58,6 +60,54 @@ pub fn run(
     n_beads_equivalent: Option<usize>,
     on_frame: &mut dyn FnMut(u64, &RodWorld) -> Result<(), String>,
 ) -> Result<RodRunRecord, String> {
+    run_loop(setup, cfg, n_beads_equivalent, None, on_frame).map(|o| o.record)
+}
+
+/// Caging of rods inside a run ([`run_point`]): set-Voronoi cells at `surface_spacing` × the rod
+/// radius, built on the frames of every `cfg.caging_every`-th analysed period at every
+/// `phase_stride`-th phase (the set-Voronoi cells cost ~1 s a frame for 534 rods at h = r on one
+/// core, 7 × that at r/2: on every phase of 6 periods they would cost three times the engine).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunCaging {
+    /// The spacing of the surface points, as a fraction of the rod radius.
+    pub surface_spacing: f64,
+    /// Cells on phases 0, s, 2s, … of a caging period.
+    pub phase_stride: u32,
+}
+
+/// The caging of a rod run in a sweep or explore folder: h = r (the caged share of 534 rods of
+/// ℓ = 5 in a cluster, 0.0805, is the same at h = r and r/2: docs/physics.md §6), 10 phases of
+/// the 60 (ψ = 0°, 36°, …).
+pub const RUN_CAGING: RunCaging = RunCaging {
+    surface_spacing: 1.0,
+    phase_stride: 6,
+};
+
+/// What a rod run measured beside its [`RodRunRecord`]: the sweep's record needs it.
+struct Outcome {
+    record: RodRunRecord,
+    /// δ(ψ) per phase over the fixed window.
+    delta_fixed: Vec<f64>,
+    /// The phase-averaged packing-fraction profile, phases × slices.
+    profile: Vec<Vec<f64>>,
+    /// Per analysed period: δmin of its frames, the caged shares of its caging frames.
+    series: Vec<granclust_analysis::PeriodCriteria>,
+    /// Per analysed period: mean kinetic energy (translation + rotation) over its frames.
+    periods: Vec<crate::record::PeriodStats>,
+    /// Per caging phase (0, s, 2s, …): the caged share averaged over the caging periods.
+    caged: Vec<f64>,
+    /// The largest caged share of one frame, and its phase (rad).
+    caged_frame: Option<(f64, f64)>,
+    criteria_seconds: f64,
+}
+
+fn run_loop(
+    setup: RodSetup,
+    cfg: &RunConfig,
+    n_beads_equivalent: Option<usize>,
+    caging: Option<RunCaging>,
+    on_frame: &mut dyn FnMut(u64, &RodWorld) -> Result<(), String>,
+) -> Result<Outcome, String> {
     let t0 = Instant::now();
     let aspect_ratio = setup.shape.aspect_ratio();
     let spf = setup.steps_per_frame();
@@ -87,31 +137,76 @@ pub fn run(
     } else {
         None
     };
-    let radii = vec![world.setup().shape.radius; world.len()];
+    let radius = world.setup().shape.radius;
+    let radii = vec![radius; world.len()];
     let half_cell = 0.5 * world.setup().base().cell.lx;
     let mut ks = ProfileKs::new(fpp as usize, &CriteriaConfig::default());
     let mut nematic = order::NematicAccumulator::new(fpp as usize, order::NEMATIC_SLABS);
     on_frame(0, &world)?;
     let frames = cfg.periods as u64 * fpp as u64;
     let first_analysed = cfg.transient as u64 * fpp as u64;
+    let analysed_periods = (cfg.periods - cfg.transient) as usize;
+    let mut series: Vec<granclust_analysis::PeriodCriteria> = (0..analysed_periods)
+        .map(|period| granclust_analysis::PeriodCriteria {
+            period,
+            delta_min: None,
+            delta_min_phase: None,
+            caged_mean: None,
+            caged_max: None,
+            caged_max_phase: None,
+        })
+        .collect();
+    let mut energy = vec![(0.0, 0usize); analysed_periods];
+    let stride = caging.map_or(1, |c| c.phase_stride.max(1)) as u64;
+    let caging_phases = (fpp as u64).div_ceil(stride) as usize;
+    let mut caged_sum = vec![(0.0, 0usize); caging_phases];
+    let mut caged_in_period = vec![0usize; analysed_periods];
+    let mut caged_frame: Option<(f64, f64)> = None;
+    let mut criteria_seconds = 0.0;
+    let tau = std::f64::consts::TAU;
     for f in 1..=frames {
         world.advance(spf).map_err(|e| e.to_string())?;
         if f >= first_analysed {
+            let tc = Instant::now();
             // The frame's place on the phase grid, as the beads' (`granclust_analysis::frame_slot`).
+            let phase = (f % fpp as u64) as usize;
             let w = world.walls_at(world.time());
-            ks.add(
-                (f % fpp as u64) as usize,
-                &rod_ends(&world),
-                world.setup().shape.radius,
-                (w[0], w[1]),
-                (-half_cell, half_cell),
-            );
-            nematic.add(
-                (f % fpp as u64) as usize,
-                world.positions(),
-                world.axes(),
-                (w[0], w[1]),
-            );
+            let ends = rod_ends(&world);
+            let delta = ks.add(phase, &ends, radius, (w[0], w[1]), (-half_cell, half_cell));
+            nematic.add(phase, world.positions(), world.axes(), (w[0], w[1]));
+            let period = ((f - first_analysed) / fpp as u64) as usize;
+            if period < analysed_periods {
+                let psi = tau * phase as f64 / fpp as f64;
+                let s = &mut series[period];
+                if s.delta_min.is_none_or(|d| delta < d) {
+                    s.delta_min = Some(delta);
+                    s.delta_min_phase = Some(psi);
+                }
+                energy[period].0 += world.kinetic_energy();
+                energy[period].1 += 1;
+                if let Some(c) = caging
+                    && period.is_multiple_of(cfg.caging_every.max(1) as usize)
+                    && (phase as u64).is_multiple_of(stride)
+                {
+                    let packing =
+                        rod_packing(world.time(), &ends, radius, w, c.surface_spacing * radius)?;
+                    let share = caged_share(&packing, CriteriaConfig::default().caged_threshold);
+                    let slot = &mut caged_sum[phase / stride as usize];
+                    slot.0 += share;
+                    slot.1 += 1;
+                    if caged_frame.is_none_or(|(m, _)| share > m) {
+                        caged_frame = Some((share, psi));
+                    }
+                    let n = caged_in_period[period] as f64;
+                    s.caged_mean = Some((s.caged_mean.unwrap_or(0.0) * n + share) / (n + 1.0));
+                    caged_in_period[period] += 1;
+                    if s.caged_max.is_none_or(|m| share > m) {
+                        s.caged_max = Some(share);
+                        s.caged_max_phase = Some(psi);
+                    }
+                }
+            }
+            criteria_seconds += tc.elapsed().as_secs_f64();
         }
         if let Some(tc) = criteria.as_mut() {
             let p = world.positions();
@@ -131,7 +226,10 @@ pub fn run(
         .transpose()
         .map_err(|e| e.to_string())?;
     let n_rods = world.len();
-    Ok(RodRunRecord {
+    let c = world.setup().base().cell.clone();
+    let profile = ks.packing_profile(c.ly * c.lz);
+    let delta_fixed = ks.fixed_deltas().unwrap_or_default();
+    let record = RodRunRecord {
         version: crate::version(),
         shape: Shape::Spherocylinder { aspect_ratio },
         n_rods,
@@ -156,7 +254,163 @@ pub fn run(
         ks: ks.finish(),
         nematic_profile: nematic.finish(),
         config: world.setup().config().clone(),
+    };
+    let first_time = cfg.transient as f64 / cfg.frequency_hz;
+    Ok(Outcome {
+        record,
+        delta_fixed,
+        profile,
+        series,
+        periods: energy
+            .iter()
+            .enumerate()
+            .map(|(p, &(e, n))| crate::record::PeriodStats {
+                time: first_time + p as f64 / cfg.frequency_hz,
+                kinetic_energy: e / n.max(1) as f64,
+                // The rod engine keeps no overlap statistics per frame; its own instability
+                // test (`RodWorld::advance`) stops a run whose overlap grows too large.
+                max_overlap: 0.0,
+            })
+            .collect(),
+        caged: caged_sum
+            .iter()
+            .map(|&(s, n)| s / n.max(1) as f64)
+            .collect(),
+        caged_frame,
+        criteria_seconds,
     })
+}
+
+/// One rod run of a sweep or explore folder (`cfg.shape` a spherocylinder, `cfg.n_particles`
+/// the beads whose fill the rods take): the rod engine, the rods' KS criterion, their caging
+/// on set-Voronoi cells ([`RUN_CAGING`]) and the nematic order, as a [`RunRecord`] whose
+/// criteria are the rods' (the dataset CSV, `study`, explore and `report` read it as a bead
+/// record) and whose `rods` field holds the rods' own figures.
+pub fn run_point(cfg: &RunConfig, threads: usize) -> Result<RunRecord, RunError> {
+    let Shape::Spherocylinder { aspect_ratio } = cfg.shape else {
+        return Err(RunError::Config(
+            "a rod run needs physics.shape = { kind = \"spherocylinder\", aspect_ratio = … }"
+                .into(),
+        ));
+    };
+    if cfg.transient >= cfg.periods {
+        return Err(RunError::Config(format!(
+            "transient = {} with periods = {}: the criteria need analysed periods; use fewer transient periods",
+            cfg.transient, cfg.periods
+        )));
+    }
+    let ticks = crate::host::CpuTicks::now();
+    let setup = setup(cfg, 1, aspect_ratio, None).map_err(RunError::Config)?;
+    let collision_time = setup.collision_time();
+    // The set-Voronoi cells run on `threads` threads (the engine of rods on one).
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| RunError::Failed(e.to_string()))?;
+    let out = pool
+        .install(|| {
+            run_loop(
+                setup,
+                cfg,
+                Some(cfg.n_particles),
+                Some(RUN_CAGING),
+                &mut |_, _| Ok(()),
+            )
+        })
+        .map_err(RunError::Failed)?;
+    let r = out.record;
+    let ks = r.ks.clone().ok_or_else(|| {
+        RunError::Failed("the rods' KS criterion has a phase without frames".into())
+    })?;
+    let stride = RUN_CAGING.phase_stride as f64;
+    let tau = std::f64::consts::TAU;
+    let fpp = cfg.frames_per_period as f64;
+    let (p_caged, phi_caged) =
+        out.caged
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |best, (p, &v)| {
+                if v > best.1 { (p, v) } else { best }
+            });
+    let caging = &granclust_criteria::CAGING;
+    let state = |cluster: bool| if cluster { "cluster" } else { "gas" }.to_string();
+    Ok(RunRecord {
+        config: cfg.clone(),
+        seed: cfg.seed,
+        version: r.version.clone(),
+        dt: r.dt,
+        collision_time,
+        steps: r.steps,
+        wall_seconds: r.wall_seconds,
+        criteria_seconds: out.criteria_seconds,
+        particle_steps_per_second: r.particle_steps_per_second,
+        threads,
+        host_cpu_percent: crate::host::HostCpu::since(ticks),
+        fill_fraction: r.fill_fraction,
+        delta_min: ks.delta_min,
+        delta_min_phase: ks.delta_min_phase,
+        delta_min_fixed: ks.delta_min_fixed,
+        phi_caged,
+        phi_caged_phase: tau * p_caged as f64 * stride / fpp,
+        delta_min_frame: Some(ks.delta_min_frame),
+        delta_min_frame_phase: out
+            .series
+            .iter()
+            .filter_map(|s| Some((s.delta_min?, s.delta_min_phase?)))
+            .fold(None, |best: Option<(f64, f64)>, x| match best {
+                Some(b) if b.0 <= x.0 => Some(b),
+                _ => Some(x),
+            })
+            .map(|(_, psi)| psi),
+        phi_caged_frame: out.caged_frame.map(|c| c.0),
+        phi_caged_frame_phase: out.caged_frame.map(|c| c.1),
+        state_ks: ks.state_ks.clone(),
+        state_caging: state(caging.is_cluster(phi_caged)),
+        delta: ks.delta.clone(),
+        delta_fixed: out.delta_fixed,
+        caged_fraction: out.caged,
+        profile: out.profile,
+        frames: Vec::new(),
+        periods: out.periods,
+        immobile_layers: None,
+        transport_ratio: None,
+        dynamics: None,
+        series: out.series,
+        prefixes: Vec::new(),
+        stopped_after: None,
+        rods: Some(RodSummary {
+            aspect_ratio,
+            n_rods: r.n_rods,
+            caging: RUN_CAGING,
+            translational_energy: r.translational_energy,
+            rotational_energy: r.rotational_energy,
+            order_along_drive: r.order_along_drive,
+            nematic_order: r.nematic_order.unwrap_or(f64::NAN),
+            nematic_profile: r.nematic_profile,
+        }),
+    })
+}
+
+/// The rods' own figures in a sweep's [`RunRecord`] ([`run_point`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RodSummary {
+    /// ℓ = (L + d)/d.
+    pub aspect_ratio: f64,
+    /// Rods in the cell (the fill of `config.n_particles` beads).
+    pub n_rods: usize,
+    /// How the caging criterion was sampled.
+    pub caging: RunCaging,
+    /// Translational kinetic energy at the end (J).
+    pub translational_energy: f64,
+    /// Rotational kinetic energy at the end (J).
+    pub rotational_energy: f64,
+    /// ⟨P₂(u·x̂)⟩ at the end.
+    pub order_along_drive: f64,
+    /// The nematic order S at the end.
+    pub nematic_order: f64,
+    /// The nematic order per phase and slab between the pistons over the analysed frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nematic_profile: Option<order::NematicProfile>,
 }
 
 /// The axis end points of every rod.
@@ -181,6 +435,10 @@ pub struct ProfileKs {
     alpha: f64,
     gap: Vec<f64>,
     fixed: Vec<f64>,
+    /// Per phase, the sum over frames of each slice's packing fraction (volume over the
+    /// slice's volume at that frame's gap, per m² of cross-section: [`Self::packing_profile`]
+    /// divides by Ly Lz).
+    packing: Vec<f64>,
     frames: Vec<usize>,
     frame_min: f64,
 }
@@ -194,13 +452,14 @@ impl ProfileKs {
             alpha: config.alpha,
             gap: vec![0.0; phases * slices],
             fixed: vec![0.0; phases * slices],
+            packing: vec![0.0; phases * slices],
             frames: vec![0; phases],
             frame_min: f64::INFINITY,
         }
     }
 
     /// Adds one frame at `phase`: rods with axis ends `ends` and radius `radius`, the piston gap
-    /// `gap` and the fixed window `fixed` (x ranges, m).
+    /// `gap` and the fixed window `fixed` (x ranges, m). Returns the frame's own δ.
     pub fn add(
         &mut self,
         phase: usize,
@@ -208,13 +467,20 @@ impl ProfileKs {
         radius: f64,
         gap: (f64, f64),
         fixed: (f64, f64),
-    ) {
+    ) -> f64 {
         let k = self.slices;
         let mut row = vec![0.0; k];
         slab::add_volume_profile(ends, radius, gap.0, gap.1, &mut row);
-        self.frame_min = self.frame_min.min(ks_delta(&row, self.alpha).delta);
-        for (s, v) in self.gap[phase * k..(phase + 1) * k].iter_mut().zip(&row) {
+        let delta = ks_delta(&row, self.alpha).delta;
+        self.frame_min = self.frame_min.min(delta);
+        let width = (gap.1 - gap.0) / k as f64;
+        for ((s, p), v) in self.gap[phase * k..(phase + 1) * k]
+            .iter_mut()
+            .zip(&mut self.packing[phase * k..(phase + 1) * k])
+            .zip(&row)
+        {
             *s += v;
+            *p += v / width;
         }
         slab::add_volume_profile(
             ends,
@@ -224,6 +490,46 @@ impl ProfileKs {
             &mut self.fixed[phase * k..(phase + 1) * k],
         );
         self.frames[phase] += 1;
+        delta
+    }
+
+    /// The phase-averaged packing-fraction profile (phases × slices) of a cell of cross-section
+    /// `cross_section` (Ly Lz, m²); a phase without frames is a row of zeros.
+    pub fn packing_profile(&self, cross_section: f64) -> Vec<Vec<f64>> {
+        let k = self.slices;
+        self.frames
+            .iter()
+            .enumerate()
+            .map(|(p, &n)| {
+                self.packing[p * k..(p + 1) * k]
+                    .iter()
+                    .map(|s| s / (n.max(1) as f64 * cross_section))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// δ(ψ) per phase over the fixed window; `None` until every phase has a frame.
+    pub fn fixed_deltas(&self) -> Option<Vec<f64>> {
+        if self.frames.contains(&0) {
+            return None;
+        }
+        Some(self.deltas(&self.fixed))
+    }
+
+    fn deltas(&self, sums: &[f64]) -> Vec<f64> {
+        let k = self.slices;
+        self.frames
+            .iter()
+            .enumerate()
+            .map(|(p, &n)| {
+                let row: Vec<f64> = sums[p * k..(p + 1) * k]
+                    .iter()
+                    .map(|s| s / n as f64)
+                    .collect();
+                ks_delta(&row, self.alpha).delta
+            })
+            .collect()
     }
 
     /// `None` until every phase has a frame.
@@ -231,21 +537,7 @@ impl ProfileKs {
         if self.frames.contains(&0) {
             return None;
         }
-        let k = self.slices;
-        let deltas = |sums: &[f64]| -> Vec<f64> {
-            self.frames
-                .iter()
-                .enumerate()
-                .map(|(p, &n)| {
-                    let row: Vec<f64> = sums[p * k..(p + 1) * k]
-                        .iter()
-                        .map(|s| s / n as f64)
-                        .collect();
-                    ks_delta(&row, self.alpha).delta
-                })
-                .collect()
-        };
-        let (delta, fixed) = (deltas(&self.gap), deltas(&self.fixed));
+        let (delta, fixed) = (self.deltas(&self.gap), self.deltas(&self.fixed));
         let first_min = |v: &[f64]| {
             v.iter().enumerate().fold(
                 (0, f64::INFINITY),
@@ -345,6 +637,43 @@ pub fn set_voronoi_packing(
             rod.volume() / v
         })
         .collect())
+}
+
+/// The local packing fraction of each rod in a run: at ℓ = 1 (every rod a ball, its two ends one
+/// point) from the exact set-Voronoi cells of equal balls, the Voronoi cells of the centres (the
+/// beads' cells, SPEC §2), so that rods of ℓ = 1 give the beads' caging exactly; else
+/// [`set_voronoi_packing`] at `spacing`.
+pub fn rod_packing(
+    time: f64,
+    ends: &[(DVec3, DVec3)],
+    radius: f64,
+    walls: [f64; 6],
+    spacing: f64,
+) -> Result<Vec<f64>, String> {
+    if !ends.iter().all(|(a, b)| a == b) {
+        return set_voronoi_packing(time, ends, radius, walls, spacing);
+    }
+    let (x, y, z): (Vec<f64>, Vec<f64>, Vec<f64>) = (
+        ends.iter().map(|e| e.0.x).collect(),
+        ends.iter().map(|e| e.0.y).collect(),
+        ends.iter().map(|e| e.0.z).collect(),
+    );
+    let radii = vec![radius; ends.len()];
+    let frame = granclust_analysis::Frame {
+        time,
+        x: &x,
+        y: &y,
+        z: &z,
+        radius: &radii,
+        walls: granclust_analysis::Walls::from_array(walls),
+    };
+    let cells = granclust_analysis::voronoi_volumes(&frame).map_err(|e| e.to_string())?;
+    let ball = granclust_rods::Spherocylinder {
+        radius,
+        length: 0.0,
+    }
+    .volume();
+    Ok(cells.iter().map(|v| ball / v).collect())
 }
 
 /// The share of rods whose set-Voronoi packing fraction ([`set_voronoi_packing`]) exceeds

@@ -178,6 +178,26 @@ pub fn run_point_with(
     mut opts: RunOptions<'_>,
     progress: &mut dyn FnMut(RunProgress),
 ) -> Result<RunRecord, RunError> {
+    if cfg.shape != granclust_rods::config::Shape::Sphere {
+        check_protocol(cfg)?;
+        if opts.dump.is_some() || opts.frames.is_some() {
+            return Err(RunError::Config(
+                "a rod run's dump and frames come from `granclust simulate --shape spherocylinder --dump`; run_point writes rod records only".into(),
+            ));
+        }
+        let threads = if opts.threads == 0 {
+            rayon::current_num_threads()
+        } else {
+            opts.threads
+        };
+        let record = crate::rods::run_point(cfg, threads)?;
+        progress(RunProgress {
+            periods_done: cfg.periods as f64,
+            periods_total: cfg.periods,
+            particle_steps_per_second: record.particle_steps_per_second,
+        });
+        return Ok(record);
+    }
     let started = Instant::now();
     let ticks = crate::host::CpuTicks::now();
     check_protocol(cfg)?;
@@ -364,6 +384,7 @@ pub fn run_point_with(
         series: result.series,
         prefixes: result.prefixes,
         stopped_after,
+        rods: None,
     })
 }
 

@@ -168,3 +168,34 @@ fn a_spacing_out_of_range_is_refused_with_the_fix() {
         assert!(e.contains("need 0 < spacing ≤ the rod radius"), "{e}");
     }
 }
+
+/// Rods of ℓ = 1 in a run take the beads' cells exactly (`rod_packing`): the caged share of a
+/// frame is the beads' caged fraction of the same centres (SPEC §2), to the last bit.
+#[test]
+fn rods_of_aspect_ratio_one_give_the_beads_caged_fraction_exactly() {
+    let (ends, r, walls) = inserted(1.0, 1500);
+    let packing = granclust_dataset::rods::rod_packing(0.0, &ends, r, walls, r).unwrap();
+    let (x, y, z): (Vec<f64>, Vec<f64>, Vec<f64>) = (
+        ends.iter().map(|e| e.0.x).collect(),
+        ends.iter().map(|e| e.0.y).collect(),
+        ends.iter().map(|e| e.0.z).collect(),
+    );
+    let radii = vec![r; ends.len()];
+    let frame = Frame {
+        time: 0.0,
+        x: &x,
+        y: &y,
+        z: &z,
+        radius: &radii,
+        walls: Walls::from_array(walls),
+    };
+    let volumes = voronoi_volumes(&frame).unwrap();
+    for threshold in [0.1, 0.2, 0.285] {
+        let beads = granclust_analysis::caged_fraction(&frame, &volumes, threshold);
+        assert_eq!(
+            caged_share(&packing, threshold),
+            beads,
+            "threshold {threshold}"
+        );
+    }
+}

@@ -192,6 +192,26 @@ pub struct DatasetInfo {
     /// in words; empty in files written before it was recorded.
     #[serde(default)]
     pub coverage: String,
+    /// The rods' aspect ratio ℓ of every row (the dataset's `aspect_ratio` column); absent for
+    /// beads. A bundle answers for the particles it was trained on: `predict` refuses another
+    /// shape with exit 2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aspect_ratio: Option<f64>,
+}
+
+impl DatasetInfo {
+    /// "beads" or "rods of ℓ = 5": the particles the dataset holds.
+    pub fn particles(&self) -> String {
+        particles(self.aspect_ratio)
+    }
+}
+
+/// "beads" or "rods of ℓ = L" for an aspect ratio (None = beads).
+pub fn particles(aspect_ratio: Option<f64>) -> String {
+    match aspect_ratio {
+        None => "beads".to_string(),
+        Some(l) => format!("rods of ℓ = {l}"),
+    }
 }
 
 impl DatasetInfo {
@@ -203,6 +223,7 @@ impl DatasetInfo {
             rows: table.len(),
             schema: table.schema,
             coverage: table.coverage().to_string(),
+            aspect_ratio: table.aspect_ratio,
         }
     }
 }

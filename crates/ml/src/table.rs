@@ -74,7 +74,13 @@ pub struct Table {
     pub x: Vec<[f64; 3]>,
     /// Regression targets per criterion present in the file.
     pub targets: Vec<(Criterion, Vec<f64>)>,
+    /// The rods' aspect ratio ℓ (the `aspect_ratio` column of a dataset of rod runs, one value
+    /// in every row); `None` for beads.
+    pub aspect_ratio: Option<f64>,
 }
+
+/// The column of the rods' aspect ratio ℓ (`granclust sweep collect` of rod runs).
+pub const ASPECT_RATIO_COLUMN: &str = "aspect_ratio";
 
 /// FNV-1a 64-bit hash (Fowler–Noll–Vo), used to identify the training file in a bundle.
 pub fn fnv1a64(bytes: &[u8]) -> String {
@@ -139,8 +145,48 @@ impl Table {
         // must hold one value: runs of two physics are two datasets, never one study.
         let physics_col = col("physics");
         let mut physics: Option<(String, usize)> = None;
+        // Likewise one particle shape: the models take (N, A, θ), so rods of two aspect ratios, or
+        // rods and beads, are refused rather than learnt as one.
+        let aspect_col = col(ASPECT_RATIO_COLUMN);
+        let mut aspect: Option<(String, usize)> = None;
         for record in csv.rows() {
             let r = record.row - 1;
+            if let Some(c) = aspect_col {
+                let here = record.text(c).to_string();
+                match &aspect {
+                    None => {
+                        if !here.is_empty() {
+                            let l: f64 = here.parse().unwrap_or(f64::NAN);
+                            if !(l.is_finite() && l >= 1.0) {
+                                return Err(MlError::BadCell {
+                                    path: path.to_path_buf(),
+                                    row: record.row,
+                                    line: record.line,
+                                    column: ASPECT_RATIO_COLUMN.to_string(),
+                                    value: here.clone(),
+                                    why: "must be an aspect ratio ≥ 1 (rods), or empty (beads)"
+                                        .into(),
+                                });
+                            }
+                        }
+                        aspect = Some((here, r + 1));
+                    }
+                    Some((first, first_row)) if *first != here => {
+                        return Err(MlError::Csv {
+                            path: path.to_path_buf(),
+                            message: format!(
+                                "rows of different particles: row {first_row} has {}, row {} has {}; a study \
+                                 takes one shape (the models' inputs are N, A, θ): split the CSV by its \
+                                 `{ASPECT_RATIO_COLUMN}` column",
+                                crate::study::particles(first.parse().ok()),
+                                r + 1,
+                                crate::study::particles(here.parse().ok())
+                            ),
+                        });
+                    }
+                    Some(_) => {}
+                }
+            }
             if let Some(c) = physics_col {
                 let here = record.text(c).to_string();
                 match &physics {
@@ -262,6 +308,7 @@ impl Table {
                 .zip(targets)
                 .filter(|(_, t)| t.iter().any(|v| v.is_finite()))
                 .collect(),
+            aspect_ratio: aspect.and_then(|(l, _)| l.parse().ok()),
         })
     }
 
@@ -532,6 +579,7 @@ mod tests {
             schema: Schema::Dataset,
             x,
             targets: vec![(Criterion::Ks, vec![0.0; n])],
+            aspect_ratio: None,
         }
     }
 

@@ -181,6 +181,13 @@ pub fn write_study_report_with(
         fmt(study.wall_seconds, 1),
         input.phase_pi
     ));
+    if let Some(l) = study.dataset.aspect_ratio {
+        overview.paragraphs.push(format!(
+            "Particles: rods (spherocylinders) of aspect ratio ℓ = {l}. N counts the beads whose fill \
+             fraction the rods take, and the criteria are the rods' own: KS of their packing profile, \
+             caging on set-Voronoi cells (docs/physics.md §6)."
+        ));
+    }
     if !study.dataset.coverage.is_empty() {
         overview.paragraphs.push(format!(
             "Coverage: {}. Points without a row are grey in the maps.",

@@ -39,6 +39,8 @@ pub struct DatasetView {
     pub rows: usize,
     /// Coverage of the grid its axes span, in words (empty in older files).
     pub coverage: String,
+    /// The rods' aspect ratio ℓ of a rod dataset (absent for beads).
+    pub aspect_ratio: Option<f64>,
 }
 
 /// The study's configuration.
