@@ -205,10 +205,13 @@ fn run_check(
             })
             .collect();
         println!(
-            "N = {}, A = {:.3} mm, θ/π = {}: {}",
+            "N = {}, A = {:.3} mm, θ/π = {}{}: {}",
             p.point[0],
             p.point[1],
             p.point[2],
+            p.point
+                .get(3)
+                .map_or(String::new(), |l| format!(", ℓ = {l:.3}")),
             cells.join("; ")
         );
     }

@@ -25,6 +25,7 @@ fn axis_label(name: &str) -> String {
         "n_particles" => "number of beads N".into(),
         "amplitude_mm" => "amplitude A (mm)".into(),
         "phase_shift_pi" => "phase shift θ/π".into(),
+        "aspect_ratio" => "rod aspect ratio ℓ".into(),
         other => other.into(),
     }
 }
@@ -84,18 +85,22 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
             .collect::<Vec<f64>>()
     };
     let (xs, ys) = (axis(kx), axis(ky));
+    // An axis off the map: θ at --phase-pi, ℓ at the middle of its range.
     let fixed = |k: usize| {
         let a = &ex.domain.axes[k];
-        if a.is_free() {
+        if !a.is_free() {
+            a.lo
+        } else if k == 2 {
             phase_pi.clamp(a.lo, a.hi)
         } else {
-            a.lo
+            0.5 * (a.lo + a.hi)
         }
     };
+    let dims = ex.domain.axes.len();
     let mut points = Vec::new();
     for &y in &ys {
         for &x in &xs {
-            let mut p: Vec<f64> = (0..3).map(fixed).collect();
+            let mut p: Vec<f64> = (0..dims).map(fixed).collect();
             p[kx] = x;
             p[ky] = y;
             points.push(p);
@@ -142,6 +147,7 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
                 p.config.n_particles as f64,
                 p.config.amplitude_mm,
                 p.config.phase_shift_pi,
+                p.config.shape.aspect_ratio().unwrap_or(1.0),
             ];
             map_runs.push(MapRun {
                 at: (v[kx], v[ky]),
@@ -171,6 +177,7 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
                 format!("{:.3}", c.point[1]),
                 format!("{}", c.point[2]),
             ];
+            row.extend(c.point.get(3).map(|l| format!("{l:.3}")));
             for k in &c.criteria {
                 row.push(format!(
                     "{} / {} ({:.4} vs {:.4}, P(wrong) {:.3})",
@@ -180,6 +187,9 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
             check_rows.push(row);
         }
         let mut header: Vec<String> = granclust_cell::AXIS_LABELS.map(String::from).to_vec();
+        if dims > 3 {
+            header.push("ℓ".into());
+        }
         header.extend(
             ex.criteria
                 .iter()
@@ -234,7 +244,7 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
         rows: round_rows,
         best: String::new(),
     });
-    let fixed_note = (0..3)
+    let fixed_note = (0..dims)
         .filter(|k| !free.contains(k) || (*k != kx && *k != ky))
         .map(|k| format!("{} = {}", ex.domain.axes[k].name, fixed(k)))
         .collect::<Vec<_>>()
@@ -251,9 +261,24 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
         ex.spec.physics.frequency_hz,
         ex.spec.physics.gravity
     )];
-    if let Some(l) = ex.spec.physics.shape.aspect_ratio() {
+    let rods = match ex.domain.axes.get(3) {
+        Some(a) if a.is_free() => Some(format!(
+            "ℓ = {} … {} (searched; the map at ℓ = {})",
+            a.lo,
+            a.hi,
+            0.5 * (a.lo + a.hi)
+        )),
+        Some(a) => Some(format!("ℓ = {}", a.lo)),
+        None => ex
+            .spec
+            .physics
+            .shape
+            .aspect_ratio()
+            .map(|l| format!("ℓ = {l}")),
+    };
+    if let Some(l) = rods {
         input.map_notes.push(format!(
-            "Particles: rods (spherocylinders) of aspect ratio ℓ = {l}; N counts the beads whose fill fraction \
+            "Particles: rods (spherocylinders) of aspect ratio {l}; N counts the beads whose fill fraction \
              the rods take, and the criteria are the rods' own (KS of their packing profile, caging on \
              set-Voronoi cells: docs/physics.md §6)."
         ));

@@ -195,11 +195,13 @@ pub fn explore_data(dir: &Path) -> anyhow::Result<ExplorerData> {
         nodes(1, A_NODES, false),
         nodes(2, THETA_NODES, false),
     );
+    // The page has axes N, A, θ: with an ℓ axis it shows the middle of its range.
+    let aspect_ratio_node = ex.domain.axes.get(3).map(|a| 0.5 * (a.lo + a.hi));
     let mut points = Vec::with_capacity(n.len() * a.len() * theta.len());
     for &t in &theta {
         for &aj in &a {
             for &ni in &n {
-                points.push(vec![ni, aj, t]);
+                points.push([ni, aj, t].into_iter().chain(aspect_ratio_node).collect());
             }
         }
     }
@@ -256,7 +258,7 @@ pub fn explore_data(dir: &Path) -> anyhow::Result<ExplorerData> {
     Ok(ExplorerData {
         title: format!(
             "granclust explored phase diagram{}",
-            rods_title(ex.spec.physics.shape.aspect_ratio())
+            rods_title(aspect_ratio_node.or(ex.spec.physics.shape.aspect_ratio()))
         ),
         source: format!(
             "The surrogates of the explore folder {} after {} runs, granclust {}: the posterior \
@@ -264,7 +266,7 @@ pub fn explore_data(dir: &Path) -> anyhow::Result<ExplorerData> {
             dir.display(),
             obs.len(),
             granclust_dataset::run::VERSION,
-            rods_source(ex.spec.physics.shape.aspect_ratio())
+            rods_source(aspect_ratio_node.or(ex.spec.physics.shape.aspect_ratio()))
         ),
         n,
         a,

@@ -386,3 +386,78 @@ fn an_exploration_maps_the_frame_wise_criteria_from_its_runs_own_records() {
         "{err}"
     );
 }
+
+/// An explore spec with the rods' aspect ratio as a searched axis: every run is a rod run at its
+/// point's ℓ, inside the axis's range; the check points and the map's report follow.
+#[test]
+fn the_aspect_ratio_of_rods_is_an_axis_explore_searches() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("rods.toml");
+    let text = TINY
+        .replace("budget = 10", "budget = 5")
+        .replace(
+            "amplitude_mm = { min = 2.0, max = 3.0 }",
+            "amplitude_mm = 2.5\naspect_ratio = { min = 2.0, max = 4.0 }",
+        )
+        .replace(
+            "[explore]",
+            "[physics]\nshape = { kind = \"spherocylinder\", aspect_ratio = 3.0 }\n[explore]",
+        )
+        .replace("batch = 3", "batch = 1");
+    std::fs::write(&spec, text).unwrap();
+    let dir = tmp.path().join("d");
+    let mut args = explore_args(&spec, &dir);
+    args.extend(["--check".into(), "2".into()]);
+    let out = granclust().args(&args).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("check points agree (2 planned)") && stdout.contains("ℓ = "),
+        "{stdout}"
+    );
+    let mut seen = Vec::new();
+    for entry in std::fs::read_dir(dir.join("points")).unwrap() {
+        let point: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(entry.unwrap().path()).unwrap()).unwrap();
+        let l = point["record"]["config"]["shape"]["aspect_ratio"]
+            .as_f64()
+            .unwrap();
+        assert!((2.0..=4.0).contains(&l), "ℓ = {l}");
+        assert_eq!(point["record"]["rods"]["aspect_ratio"].as_f64(), Some(l));
+        seen.push(l);
+    }
+    assert_eq!(seen.len(), 5);
+    seen.dedup();
+    assert!(seen.len() > 1, "ℓ is searched: {seen:?}");
+    let report = explore_report(&dir, &tmp.path().join("report"));
+    let md = std::fs::read_to_string(report.join("index.md")).unwrap();
+    // The map is N against ℓ (A and θ fixed); the check table has an ℓ column.
+    assert!(
+        md.contains("ℓ = 2 … 4 (searched; the map at ℓ = 3)") && md.contains("| ℓ |"),
+        "{md}"
+    );
+    assert!(md.contains("Check points: 2 of 2 run"), "{md}");
+    // Without a rod shape the axis is refused, naming the fix.
+    std::fs::write(
+        &spec,
+        TINY.replace(
+            "phase_shift_pi = 1.0",
+            "phase_shift_pi = 1.0\naspect_ratio = 3.0",
+        ),
+    )
+    .unwrap();
+    let out = granclust()
+        .args(explore_args(&spec, &tmp.path().join("e")))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("axes.aspect_ratio is for rods") && stderr.contains("spherocylinder"),
+        "{stderr}"
+    );
+}

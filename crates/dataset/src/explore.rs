@@ -143,7 +143,14 @@ pub struct ExploreAxes {
     pub amplitude_mm: Bound,
     /// θ/π.
     pub phase_shift_pi: Bound,
+    /// The rods' aspect ratio ℓ (with `physics.shape` a spherocylinder, whose ℓ it replaces):
+    /// a fourth axis, fixed or searched. Absent: the shape's own ℓ (or beads).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aspect_ratio: Option<Bound>,
 }
+
+/// The name of the explore axis of the rods' aspect ratio (after [`granclust_cell::AXIS_NAMES`]).
+pub const ASPECT_RATIO_AXIS: &str = "aspect_ratio";
 
 /// The `[explore]` table: budget, rounds and the stopping rule.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -335,12 +342,28 @@ impl Explore {
                 )));
             }
         }
-        let names = granclust_cell::AXIS_NAMES;
-        let bounds = [
+        let mut names = granclust_cell::AXIS_NAMES.to_vec();
+        let mut bounds = vec![
             &spec.axes.n_particles,
             &spec.axes.amplitude_mm,
             &spec.axes.phase_shift_pi,
         ];
+        if let Some(b) = &spec.axes.aspect_ratio {
+            if spec.physics.shape.aspect_ratio().is_none() {
+                return Err(bad(
+                    "axes.aspect_ratio is for rods: add physics.shape = { kind = \"spherocylinder\", \
+                     aspect_ratio = 5.0 } (the axis replaces its ℓ), or remove the axis"
+                        .into(),
+                ));
+            }
+            let (lo, hi) = b.ends();
+            for l in [lo, hi] {
+                granclust_rods::config::check_aspect_ratio(l)
+                    .map_err(|e| bad(format!("axes.aspect_ratio: {e}")))?;
+            }
+            names.push(ASPECT_RATIO_AXIS);
+            bounds.push(b);
+        }
         let mut axes = Vec::new();
         for (k, b) in bounds.iter().enumerate() {
             let (lo, hi) = b.ends();
@@ -386,22 +409,37 @@ impl Explore {
             }
             v
         };
-        let probe = GridSpec {
-            name: spec.name.clone(),
-            axes: Axes {
-                n_particles: AxisSpec::List(ends(0)),
-                amplitude_mm: AxisSpec::List(ends(1)),
-                phase_shift_pi: AxisSpec::List(ends(2)),
-            },
-            protocol: spec.protocol.clone(),
-            physics: spec.physics.clone(),
-            seeds: Seeds {
-                per_point: 1,
-                ..spec.seeds.clone()
-            },
-            replicas: Vec::new(),
+        // With an ℓ axis, the rods of both its ends (the longest rod swings against the cell,
+        // the shortest fills the most rods).
+        let shapes: Vec<granclust_rods::config::Shape> = if domain.axes.len() > 3 {
+            ends(3)
+                .into_iter()
+                .map(|aspect_ratio| granclust_rods::config::Shape::Spherocylinder { aspect_ratio })
+                .collect()
+        } else {
+            vec![spec.physics.shape]
         };
-        Grid::from_spec(probe, path).map_err(|e| SweepError::BadOption(e.to_string()))?;
+        for shape in shapes {
+            let probe = GridSpec {
+                name: spec.name.clone(),
+                axes: Axes {
+                    n_particles: AxisSpec::List(ends(0)),
+                    amplitude_mm: AxisSpec::List(ends(1)),
+                    phase_shift_pi: AxisSpec::List(ends(2)),
+                },
+                protocol: spec.protocol.clone(),
+                physics: crate::grid::Physics {
+                    shape,
+                    ..spec.physics.clone()
+                },
+                seeds: Seeds {
+                    per_point: 1,
+                    ..spec.seeds.clone()
+                },
+                replicas: Vec::new(),
+            };
+            Grid::from_spec(probe, path).map_err(|e| SweepError::BadOption(e.to_string()))?;
+        }
         Ok(Self {
             text: text.to_string(),
             path: path.to_string(),
@@ -411,10 +449,15 @@ impl Explore {
         })
     }
 
-    /// The run config at a point (N, A, θ/π) with plan index `index`.
+    /// The run config at a point (N, A, θ/π, and ℓ with an aspect-ratio axis) with plan index
+    /// `index`.
     pub fn config(&self, point: &[f64], index: usize) -> RunConfig {
         let s = &self.spec;
-        s.physics.apply_to(RunConfig {
+        let mut physics = s.physics.clone();
+        if let Some(&aspect_ratio) = point.get(3) {
+            physics.shape = granclust_rods::config::Shape::Spherocylinder { aspect_ratio };
+        }
+        physics.apply_to(RunConfig {
             n_particles: point[0].round() as usize,
             amplitude_mm: point[1],
             phase_shift_pi: point[2],
@@ -554,7 +597,12 @@ pub fn bind(dir: &Path, explore: &Explore) -> Result<(), SweepError> {
 }
 
 /// The observations of the finished runs (plan order) and how many runs failed.
-pub fn observations(dir: &Path, plan: &Plan) -> Result<(Vec<Observation>, Vec<usize>), SweepError> {
+/// With `aspect_ratio_axis`, each point ends with the run's ℓ (an explore spec's fourth axis).
+pub fn observations(
+    dir: &Path,
+    plan: &Plan,
+    aspect_ratio_axis: bool,
+) -> Result<(Vec<Observation>, Vec<usize>), SweepError> {
     let mut obs = Vec::new();
     let mut failed = Vec::new();
     for p in &plan.points {
@@ -563,11 +611,16 @@ pub fn observations(dir: &Path, plan: &Plan) -> Result<(Vec<Observation>, Vec<us
                 let get = |k: &str| file.record.get(k).and_then(serde_json::Value::as_f64);
                 match (get("delta_min"), get("phi_caged")) {
                     (Some(d), Some(c)) => obs.push(Observation {
-                        point: vec![
+                        point: [
                             p.config.n_particles as f64,
                             p.config.amplitude_mm,
                             p.config.phase_shift_pi,
-                        ],
+                        ]
+                        .into_iter()
+                        .chain(
+                            aspect_ratio_axis.then(|| p.config.shape.aspect_ratio().unwrap_or(1.0)),
+                        )
+                        .collect(),
                         delta_min: d,
                         phi_caged: c,
                         delta_min_frame: get("delta_min_frame"),
@@ -668,7 +721,7 @@ pub fn step(dir: &Path, explore: &Explore) -> Result<Next, SweepError> {
         return Ok(Next::Finished(last.clone()));
     }
     let plan = Plan::read(dir)?;
-    let (obs, failed) = observations(dir, &plan)?;
+    let (obs, failed) = observations(dir, &plan, explore.domain.axes.len() > 3)?;
     let finished = |i: &usize| failed.contains(i) || store::point_path(dir, *i).exists();
     let pending: Vec<usize> = plan
         .points
@@ -748,7 +801,7 @@ pub fn final_surrogates(
 ) -> Result<(Vec<granclust_explore::Surrogate>, Vec<Observation>), SweepError> {
     let rounds = read_rounds(dir)?;
     let plan = Plan::read(dir)?;
-    let (obs, _) = observations(dir, &plan)?;
+    let (obs, _) = observations(dir, &plan, explore.domain.axes.len() > 3)?;
     let Some(fits) = rounds.iter().rev().find_map(|r| r.proposal.as_ref()) else {
         return Err(SweepError::BadOption(format!(
             "{}: no round has been fitted yet; run the exploration past round 0 first",
@@ -960,13 +1013,17 @@ pub fn check_result(dir: &Path) -> Result<(Vec<CheckPoint>, usize), SweepError> 
             message: e.to_string(),
         })?;
     let plan = Plan::read(&check)?;
-    let (obs, _) = observations(&check, &plan)?;
+    let with_l = preds.points.first().is_some_and(|p| p.len() > 3);
+    let (obs, _) = observations(&check, &plan, with_l)?;
     let mut out = Vec::new();
     for o in &obs {
         let Some(i) = preds.points.iter().position(|p| {
-            (p[0] - o.point[0]).abs() < 0.5
-                && (p[1] - o.point[1]).abs() < 1e-9
-                && (p[2] - o.point[2]).abs() < 1e-9
+            p.len() == o.point.len()
+                && (p[0] - o.point[0]).abs() < 0.5
+                && p[1..]
+                    .iter()
+                    .zip(&o.point[1..])
+                    .all(|(a, b)| (a - b).abs() < 1e-9)
         }) else {
             continue;
         };
