@@ -126,6 +126,7 @@ fn map_input(dir: &Path, phase_pi: f64, input: &mut ExploreReportInput) -> anyho
                 p_wrong: grid(&|p| p.p_wrong),
                 threshold: s.criterion.threshold(),
                 cluster_above: s.criterion.cluster_above(),
+                beside: None,
             }
         })
         .collect();
@@ -311,6 +312,13 @@ fn reference_input(
     input: &mut ExploreReportInput,
 ) -> anyhow::Result<()> {
     let ex = Explore::from_file(&dir.join(explore::SPEC_FILE)).map_err(sweep_error)?;
+    if ex.domain.axes.len() > 3 {
+        return Err(bad_input(format!(
+            "--dataset {} beside an exploration with an ℓ axis: not supported (a reference dataset has N, A, θ); \
+             leave --dataset out",
+            reference.display()
+        )));
+    }
     let rows = granclust_dataset::protocol::read_dataset(reference).map_err(|e| {
         bad_input(format!(
             "{e}; give a CSV written by `granclust sweep collect`"
@@ -384,6 +392,65 @@ fn reference_input(
         reference.display(),
         kept.len()
     ));
+    // The reference's own boundary beside the map's, where its runs in the box fill a grid of the
+    // map's two axes (replicas averaged).
+    let free = ex.domain.free();
+    let (kx, ky) = (free[0], free[1]);
+    let coord = |r: &granclust_dataset::collect::DatasetRow, k: usize| {
+        [r.n_particles as f64, r.amplitude_mm, r.phase_shift_pi][k]
+    };
+    let nodes = |k: usize| {
+        let mut v: Vec<f64> = kept.iter().map(|r| coord(r, k)).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (rx, ry) = (nodes(kx), nodes(ky));
+    let mut beside_notes = Vec::new();
+    if let Some(map) = input.map.as_mut()
+        && rx.len() >= 2
+        && ry.len() >= 2
+    {
+        for (panel, s) in map.panels.iter_mut().zip(&surrogates) {
+            let column = s.criterion.column();
+            let mut sum = vec![vec![(0.0, 0usize); rx.len()]; ry.len()];
+            for r in &kept {
+                if let Some(v) = r.value(column) {
+                    let ix = rx.iter().position(|&x| x == coord(r, kx)).unwrap_or(0);
+                    let iy = ry.iter().position(|&y| y == coord(r, ky)).unwrap_or(0);
+                    sum[iy][ix].0 += v;
+                    sum[iy][ix].1 += 1;
+                }
+            }
+            if sum.iter().flatten().any(|&(_, n)| n == 0) {
+                beside_notes.push(format!(
+                    "{}: its runs do not fill a grid, no boundary drawn",
+                    s.criterion.name()
+                ));
+                continue;
+            }
+            panel.beside = Some(granclust_report::Beside {
+                label: format!("the reference {}", reference.display()),
+                xs: rx.clone(),
+                ys: ry.clone(),
+                values: sum
+                    .iter()
+                    .map(|row| row.iter().map(|&(v, n)| v / n as f64).collect())
+                    .collect(),
+            });
+        }
+        input.map_notes.push(format!(
+            "The solid green line is the reference's own boundary: its measured values on its {} × {} grid of \
+             the map's axes (replicas averaged), linear between nodes{}.",
+            rx.len(),
+            ry.len(),
+            if beside_notes.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", beside_notes.join("; "))
+            }
+        ));
+    }
     input.reference = Some(Table {
         caption: format!(
             "The reference dataset's runs in the explored box ({}) against the explored map: {summary} agree",

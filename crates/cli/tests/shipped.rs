@@ -287,3 +287,29 @@ fn a_study_of_the_shipped_dataset_counts_one_run_per_grid_point_unless_told_othe
     assert_eq!(rows_used(&[]), expect(385, 693));
     assert_eq!(rows_used(&["--with-replicas"]), expect(439, 747));
 }
+
+/// `report --explore DIR --dataset CSV` draws the reference dataset's own boundary beside the
+/// explored map's where its runs fill a grid of the map's axes: the 15 Hz dataset's 6 × 7 grid at
+/// θ = π in the 30 Hz slice's box (N ≤ 3738), one solid green line per criterion.
+#[test]
+fn an_explored_map_draws_the_reference_datasets_boundary_beside_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    crate::succeed(
+        granclust()
+            .args(["report", "--explore"])
+            .arg(repo().join("data/explore/slice-30hz"))
+            .arg("--dataset")
+            .arg(shipped_csv())
+            .arg("--out")
+            .arg(&out),
+    );
+    let md = std::fs::read_to_string(out.join("index.md")).unwrap();
+    assert!(md.contains("its measured values on its 6 × 7 grid"), "{md}");
+    let svg = std::fs::read_to_string(out.join("figures/explore-map.svg")).unwrap();
+    assert_eq!(
+        svg.matches("stroke=\"#00783C\"").count(),
+        2,
+        "one line per panel"
+    );
+}

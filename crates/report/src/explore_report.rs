@@ -37,7 +37,27 @@ pub struct ExplorePanel {
     pub threshold: f64,
     /// True when values above the threshold are clusters (φcaged).
     pub cluster_above: bool,
+    /// Another boundary drawn beside the map's (solid): a reference dataset's measured values of
+    /// the same criterion on its own grid of the two axes (e.g. the beads beside a rod map).
+    pub beside: Option<Beside>,
 }
+
+/// A reference dataset's values on its own grid of the map's two axes: `values[iy][ix]` at
+/// `(xs[ix], ys[iy])`; its iso-line at the panel's threshold is drawn solid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Beside {
+    /// Legend name, e.g. "beads (data/vipgran-693.csv)".
+    pub label: String,
+    /// Grid values of the horizontal axis (increasing).
+    pub xs: Vec<f64>,
+    /// Grid values of the vertical axis (increasing).
+    pub ys: Vec<f64>,
+    /// Measured values (mean over the runs at each node).
+    pub values: Vec<Vec<f64>>,
+}
+
+/// Colour of a reference boundary.
+const BESIDE_COLOUR: RGBColor = RGBColor(0, 120, 60);
 
 /// A run on the map.
 #[derive(Clone, Debug, PartialEq)]
@@ -124,6 +144,17 @@ impl Figure for ExploreMap {
             100.0 * self.uncertain_p
         );
         band.draw(&Text::new(key, (16, 34), text(13.0))).ctx()?;
+        if let Some(b) = self.panels.iter().find_map(|p| p.beside.as_ref()) {
+            band.draw(&Text::new(
+                format!(
+                    "green solid: boundary of {} (measured values, linear between its runs)",
+                    b.label
+                ),
+                (520, 53),
+                text(13.0).color(&BESIDE_COLOUR),
+            ))
+            .ctx()?;
+        }
         let rounds = self.runs.iter().map(|r| r.round).max().map_or(0, |m| m + 1);
         for k in 0..rounds {
             let x = 16 + 90 * k as i32;
@@ -215,6 +246,21 @@ impl ExploreMap {
         }
         chart.draw_series(rects).ctx()?;
         crate::map::draw_boundary(&mut chart, xs, ys, &panel.mean, panel.threshold)?;
+        if let Some(b) = &panel.beside {
+            let style = ShapeStyle::from(&BESIDE_COLOUR).stroke_width(3);
+            for line in &crate::iso::iso_lines(&b.xs, &b.ys, &b.values, panel.threshold)
+                .map_err(|e| e.to_string())?
+            {
+                // Clipped to the map's box: the reference grid may reach beyond it.
+                let inside: Vec<(f64, f64)> = line
+                    .iter()
+                    .map(|&(x, y)| (x.clamp(x0, x1), y.clamp(y0, y1)))
+                    .collect();
+                chart
+                    .draw_series(std::iter::once(PathElement::new(inside, style)))
+                    .ctx()?;
+            }
+        }
         let mut marks = Vec::new();
         for r in &self.runs {
             let c = series_colour(r.round);

@@ -39,8 +39,8 @@ pub use confusion::{ConfusionData, ConfusionTable};
 pub use document::{Document, DocumentFiles, FigureEntry, Section, Table, base64};
 pub use error::ReportError;
 pub use explore_report::{
-    CurveSeries, ExploreMap, ExplorePanel, ExploreReportInput, LearningCurve, MapCheck, MapRun,
-    write_explore_report,
+    Beside, CurveSeries, ExploreMap, ExplorePanel, ExploreReportInput, LearningCurve, MapCheck,
+    MapRun, write_explore_report,
 };
 pub use explorer::{
     EXPLORER_FILE, ExplorerCriterion, ExplorerData, ExplorerModel, ExplorerRun, write_explorer,
