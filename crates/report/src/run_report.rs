@@ -134,10 +134,70 @@ pub fn write_run_report(
             files,
         });
     }
+    if let Some(fig) = period_series(&run) {
+        let files = save_figure(&fig, &out.join(FIGURES_DIR), "criteria-per-period")?;
+        section.figures.push(FigureEntry {
+            caption: "The criteria period by period: each analysed period's own extreme (δmin of its frames; the largest caged fraction of its Voronoi frames) as dots, and the phase-averaged δmin and φcaged of the first 10, 20, … analysed periods as the black line: whether the state is stationary over the window, and when the estimate settles.".into(),
+            files,
+        });
+    }
     let doc = Document {
         title: "granclust run report".into(),
         sections: vec![section],
     };
     let files = doc.write(out)?;
     Ok((doc, files))
+}
+
+/// The run's criteria per analysed period ([`crate::period_series::PeriodSeries`]); `None` for a
+/// record without a per-period series.
+fn period_series(run: &RunView) -> Option<crate::period_series::PeriodSeries> {
+    use crate::period_series::{PeriodPanel, PeriodSeries};
+    if run.series.is_empty() {
+        return None;
+    }
+    let start = run.config.transient as f64;
+    let per = |f: &dyn Fn(&crate::inputs::run::PeriodView) -> Option<f64>| -> Vec<(f64, f64)> {
+        run.series
+            .iter()
+            .enumerate()
+            .filter_map(|(k, s)| Some((start + s.period.unwrap_or(k) as f64, f(s)?)))
+            .collect()
+    };
+    // The prefixes, then the whole window (the record's own estimate) as the line's last point.
+    let analysed = run.config.periods.saturating_sub(run.config.transient) as f64;
+    let cumulative = |f: &dyn Fn(&crate::inputs::run::PrefixView) -> Option<f64>,
+                      whole: f64|
+     -> Vec<(f64, f64)> {
+        let mut line: Vec<(f64, f64)> = run
+            .prefixes
+            .iter()
+            .filter_map(|p| Some((start + p.periods as f64, f(p)?)))
+            .collect();
+        if !line.is_empty()
+            && whole.is_finite()
+            && line.last().is_some_and(|l| l.0 < start + analysed)
+        {
+            line.push((start + analysed, whole));
+        }
+        line
+    };
+    let panels = vec![
+        PeriodPanel {
+            y_label: "δmin (dimensionless)".into(),
+            per_period: per(&|s| s.delta_min),
+            cumulative: cumulative(&|p| p.delta_min, run.delta_min),
+            threshold: (0.0, "cluster below 0".into()),
+        },
+        PeriodPanel {
+            y_label: "caged fraction (dimensionless)".into(),
+            per_period: per(&|s| s.caged_max),
+            cumulative: cumulative(&|p| p.phi_caged, run.phi_caged),
+            threshold: (0.05, "cluster above 0.05".into()),
+        },
+    ];
+    Some(PeriodSeries {
+        title: format!("criteria per period · {}", run.describe()),
+        panels,
+    })
 }

@@ -170,13 +170,26 @@ fn run_report_draws_the_profile_of_a_run_record() {
         "state_ks": "gas", "state_caging": "gas", "delta": [0.1, 0.05], "delta_fixed": [], "caged_fraction": [0.0, 0.0],
         "profile": profile, "frames": [],
         "series": [{"period": 0, "delta_min": 0.02, "caged_mean": 0.01, "caged_max": 0.03},
-                   {"period": 1, "delta_min": -0.01, "caged_mean": null, "caged_max": null}]
+                   {"period": 1, "delta_min": -0.01, "caged_mean": null, "caged_max": null}],
+        "prefixes": [{"periods": 1, "delta_min": 0.03, "delta_min_fixed": 0.03, "phi_caged": 0.02}]
     });
     let path = dir.path().join("run.json");
     std::fs::write(&path, run.to_string()).unwrap();
     let out = dir.path().join("out");
     let (doc, files) = write_run_report(&path, &out, vec![]).unwrap();
-    assert_eq!(doc.figures().count(), 2);
+    assert_eq!(doc.figures().count(), 3);
+    // The criteria per period: two dots a panel (the series) and the line of the prefix and the
+    // whole window (black, 2 points each).
+    let per = std::fs::read_to_string(out.join("figures/criteria-per-period.svg")).unwrap();
+    assert!(
+        per.contains("period since the start of the excitation"),
+        "{per}"
+    );
+    assert_eq!(
+        per.matches("fill=\"#1F77B4\"").count(),
+        3,
+        "3 finite per-period values"
+    );
     let svg = std::fs::read_to_string(out.join("figures/criteria-vs-phase.svg")).unwrap();
     assert!(
         svg.contains("δ(ψ) = T − Dmax(ψ) (dimensionless)")

@@ -80,6 +80,9 @@ pub struct RunView {
     pub phi_caged_frame_phase: Option<f64>,
     /// Each analysed period's extremes over its own frames (empty in early records).
     pub series: Vec<PeriodView>,
+    /// The phase-averaged criteria of the first 10, 20, … analysed periods (empty in records
+    /// before they were stored).
+    pub prefixes: Vec<PrefixView>,
     /// Dynamic caging: immobile beads in close-packed layers (absent before the dynamic
     /// observables existed).
     pub immobile_layers: Option<f64>,
@@ -107,10 +110,24 @@ pub struct DynamicsView {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(default)]
 pub struct PeriodView {
+    /// The analysed period (0-based).
+    pub period: Option<usize>,
     /// min over the period's frames of δ.
     pub delta_min: Option<f64>,
     /// max over the period's Voronoi frames of the caged fraction.
     pub caged_max: Option<f64>,
+}
+
+/// One prefix of a run record's analysed periods, as far as the report needs it.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct PrefixView {
+    /// Analysed periods in the prefix.
+    pub periods: usize,
+    /// Its phase-averaged δmin.
+    pub delta_min: Option<f64>,
+    /// Its phase-averaged φcaged.
+    pub phi_caged: Option<f64>,
 }
 
 impl RunView {
