@@ -60,7 +60,7 @@ impl Figure for PeriodSeries {
             for &(x, y) in all.filter(|p| p.0.is_finite() && p.1.is_finite()) {
                 (x0, x1, lo, hi) = (x0.min(x), x1.max(x), lo.min(y), hi.max(y));
             }
-            if !(x0 < x1) {
+            if x0.partial_cmp(&x1) != Some(std::cmp::Ordering::Less) {
                 (x0, x1) = (x0.min(0.0), x0.max(0.0) + 1.0);
             }
             let pad = 0.08 * (hi - lo).max(1e-6);
