@@ -36,7 +36,22 @@ pub struct RodShape {
 /// shapes are all of length 0 (beads, ℓ = 1); an error for shapes a spherocylinder cannot have
 /// or for rods of different shapes in one dump.
 pub fn rod_shape(d: &DumpFrame) -> Result<Option<RodShape>, String> {
-    let (Some(shape), Some(_)) = (&d.shape, &d.orientation) else {
+    let Some(shape) = &d.shape else {
+        return Ok(None);
+    };
+    if d.orientation.is_none() && shape[2].iter().any(|&l| l != 0.0) {
+        // Rods (a cylinder length) without their axes: their criteria need the orientations.
+        return Err(format!(
+            "{}: frame {} (TIMESTEP {}) has rods (shapez = {} > 0) but no orientation columns: the rod criteria \
+             need each rod's axis; dump `quatw quati quatj quatk` beside `shapex shapey shapez` (as `granclust \
+             simulate --shape spherocylinder --dump` and OVITO write them)",
+            d.file,
+            d.index_in_file,
+            d.timestep,
+            shape[2].iter().find(|&&l| l != 0.0).copied().unwrap_or(0.0)
+        ));
+    }
+    let Some(_) = &d.orientation else {
         return Ok(None);
     };
     if shape[2].iter().all(|&l| l == 0.0) {

@@ -110,6 +110,36 @@ fn a_rod_run_writes_an_ovito_dump_and_a_record_with_the_shape() {
         ],
         &["--per-particle", "rod"],
     );
+    // The same rods without their orientation columns: refused (exit 2), naming the columns.
+    let no_axes: String = text
+        .lines()
+        .map(|line| {
+            let cells: Vec<&str> = line.split(' ').collect();
+            if line.starts_with("ITEM: ATOMS") {
+                line.replace(" quatw quati quatj quatk", "")
+            } else if cells.len() == 16 {
+                [&cells[..9], &cells[13..]].concat().join(" ")
+            } else {
+                line.to_string()
+            }
+        })
+        .map(|l| l + "\n")
+        .collect();
+    let stripped = dir.path().join("no-axes.dump");
+    std::fs::write(&stripped, no_axes).unwrap();
+    refused(
+        &[
+            "analyze",
+            stripped.to_str().unwrap(),
+            "--amplitude-mm",
+            "3",
+            "--phase-pi",
+            "1",
+            "--frames-per-period",
+            "4",
+        ],
+        &["no orientation columns", "quatw quati quatj quatk"],
+    );
 }
 
 #[test]

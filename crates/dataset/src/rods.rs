@@ -145,7 +145,7 @@ fn run_loop(
     on_frame(0, &world)?;
     let frames = cfg.periods as u64 * fpp as u64;
     let first_analysed = cfg.transient as u64 * fpp as u64;
-    let analysed_periods = (cfg.periods - cfg.transient) as usize;
+    let analysed_periods = cfg.periods.saturating_sub(cfg.transient) as usize;
     let mut series: Vec<granclust_analysis::PeriodCriteria> = (0..analysed_periods)
         .map(|period| granclust_analysis::PeriodCriteria {
             period,
