@@ -388,7 +388,7 @@ fn reference_input(
         .collect::<Vec<_>>()
         .join(", ");
     input.map_notes.push(format!(
-        "Reference {}: {} of its runs lie in the explored box; the explored map gives their          state the same as the reference run at {summary}.",
+        "Reference {}: {} of its runs lie in the explored box; the explored map gives their state the same as the reference run at {summary}.",
         reference.display(),
         kept.len()
     ));

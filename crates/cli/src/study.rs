@@ -77,7 +77,34 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     crate::checks::output_dir("--out", &args.out)?;
     let table = Table::read_csv(&args.dataset).map_err(ml_error)?;
     let criteria = if args.criteria.is_empty() {
-        table.criteria()
+        // By default, a criterion under which every row has one state is left out with a note
+        // (no classifier learns one class: e.g. the frame-wise KS of rods, negative in every run);
+        // named with --criteria it is an error as before.
+        let mut kept = Vec::new();
+        for c in table.criteria() {
+            let values = table.target(c).map_err(ml_error)?;
+            let measured: Vec<bool> = values
+                .iter()
+                .filter(|v| v.is_finite())
+                .map(|&v| c.is_cluster(v))
+                .collect();
+            if measured.iter().all(|&s| s) || measured.iter().all(|&s| !s) {
+                let state = if measured.first() == Some(&true) {
+                    "cluster"
+                } else {
+                    "gas"
+                };
+                eprintln!(
+                    "note: criterion {} left out: every one of its {} rows is {state}, so no classifier can learn it \
+                     (name it with --criteria to make that an error)",
+                    c.id(),
+                    measured.len()
+                );
+            } else {
+                kept.push(c);
+            }
+        }
+        kept
     } else {
         args.criteria
             .iter()

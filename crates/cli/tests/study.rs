@@ -231,3 +231,60 @@ fn a_rod_dataset_is_studied_and_predict_answers_for_its_aspect_ratio_only() {
     assert_eq!(output.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("rows of different particles"), "{stderr}");
 }
+
+/// A criterion with one state in every row (the rods' frame-wise KS: negative in every run) is
+/// left out of a default study with a note; named with --criteria it stays an error (exit 2).
+#[test]
+fn a_criterion_of_one_state_is_left_out_of_a_default_study_with_a_note() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = rod_csv(dir.path(), "rods.csv", &["5.0"]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let (value, label) = (col("delta_min_frame"), col("label_ks_frame"));
+    let mut out = header.join(",") + "\n";
+    for line in lines {
+        let mut cells: Vec<String> = line.split(',').map(String::from).collect();
+        cells[value] = "-0.05".into();
+        cells[label] = "1".into();
+        out += &(cells.join(",") + "\n");
+    }
+    std::fs::write(&csv, out).unwrap();
+    let output = crate::succeed(
+        granclust()
+            .args(["study", "--quiet", "--splits", "interpolation"])
+            .arg("--dataset")
+            .arg(&csv)
+            .arg("--out")
+            .arg(dir.path().join("s")),
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("criterion ks_frame left out") && stderr.contains("is cluster"),
+        "{stderr}"
+    );
+    let results = std::fs::read_to_string(dir.path().join("s/results.json")).unwrap();
+    assert!(!results.contains("\"ks_frame\"") && results.contains("\"caging\""));
+    let output = granclust()
+        .args([
+            "study",
+            "--quiet",
+            "--splits",
+            "interpolation",
+            "--criteria",
+            "ks_frame",
+        ])
+        .arg("--dataset")
+        .arg(&csv)
+        .arg("--out")
+        .arg(dir.path().join("t"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        output.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
