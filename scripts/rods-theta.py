@@ -48,11 +48,24 @@ def main():
             if v == v:
                 span[k].append(v)
         state = lambda d, c: f"{'cluster' if d < 0 else 'gas'} / {'cluster' if c > 0.05 else 'gas'}" if d == d else "—"
-        nb = len(b_t.get(t, []))
-        print(f"| {t:g} | {rd:+.4f} | {rc:.4f} | {state(rd, rc)} | {bd:+.4f} | {bc:.4f} | {state(bd, bc)}{f' ({nb} runs)' if nb > 1 else ''} |")
+        nb, nr = len(b_t.get(t, [])), len(r_t[t])
+        runs = lambda k: f" ({k} runs)" if k > 1 else ""
+        print(f"| {t:g} | {rd:+.4f} | {rc:.4f} | {state(rd, rc)}{runs(nr)} | {bd:+.4f} | {bc:.4f} | {state(bd, bc)}{runs(nb)} |")
     print()
     for k, v in span.items():
         print(f"- span over θ of {k}: {max(v) - min(v):.4f} (from {min(v):+.4f} to {max(v):+.4f})")
+    # Seed-to-seed SD where a θ has several runs (sample SD, pooled over those θ).
+    for name, rs in [("rods", r_t), ("beads", b_t)]:
+        for key in ["delta_min", "phi_caged"]:
+            var, dof = 0.0, 0
+            for runs_at in rs.values():
+                v = [float(r[key]) for r in runs_at if r.get(key)]
+                if len(v) > 1:
+                    m = sum(v) / len(v)
+                    var += sum((x - m) ** 2 for x in v)
+                    dof += len(v) - 1
+            if dof:
+                print(f"- seed-to-seed SD of the {name}' {key}: {(var / dof) ** 0.5:.4f} ({dof} degrees of freedom)")
 
 
 if __name__ == "__main__":
