@@ -390,11 +390,21 @@ fn print_summary(r: &RunRecord) {
         "steps {}  wall {:.1} s  ({:.1} s criteria)  {:.3e} particle-steps/s  on {} threads{host}",
         r.steps, r.wall_seconds, r.criteria_seconds, r.particle_steps_per_second, r.threads
     );
-    if let Some(a) = r.stopped_after {
-        println!(
-            "stopped after {a} of {} analysed periods: δmin and φcaged both decided (--stop decided)",
-            r.config.periods - r.config.transient
+    if let Some(d) = &r.stop_decision {
+        let why = format!(
+            "δmin = {:+.4} ± {:.4}, φcaged = {:.4} ± {:.4} (each must lie {} standard errors from 0 and 0.05)",
+            d.delta_min, d.delta_min_error, d.phi_caged, d.phi_caged_error, d.z
         );
+        match r.stopped_after {
+            Some(a) => println!(
+                "stopped after {a} of {} analysed periods: δmin and φcaged both decided (--stop decided): {why}",
+                r.config.periods - r.config.transient
+            ),
+            None => println!(
+                "ran every analysed period: still undecided after {} (--stop decided): {why}",
+                d.periods
+            ),
+        }
     }
     println!(
         "KS      δmin = {:+.4}  at ψ = {:.0}°  (fixed window: {:+.4})  → {}",

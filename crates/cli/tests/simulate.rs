@@ -408,6 +408,12 @@ fn simulate_stop_decided_stops_when_both_criteria_are_decided_and_says_so() {
     );
     let r = read_json(&out);
     assert_eq!(r["stopped_after"], 10);
+    assert!(
+        text.contains("± ") && text.contains("3 standard errors"),
+        "{text}"
+    );
+    assert_eq!(r["stop_decision"]["periods"], 10);
+    assert_eq!(r["stop_decision"]["decided"], true);
     assert_eq!(r["config"]["stop"], "decided");
     assert_eq!(r["series"].as_array().unwrap().len(), 10);
 

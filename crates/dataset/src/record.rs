@@ -309,6 +309,12 @@ pub struct RunRecord {
     /// being those of that prefix (absent when the run went the protocol's full length).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped_after: Option<u32>,
+    /// With `stop = "decided"`: the decision at the last check (after `stopped_after`
+    /// periods, or at the last multiple of 10 before the protocol's end when the run went its
+    /// full length): each criterion's distance from its threshold, its standard error and z
+    /// (`crate::run::stop_decision`). Absent without `stop = "decided"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop_decision: Option<crate::run::StopDecision>,
     /// A rod run's own figures (ℓ, the rod count, how caging was sampled, the nematic order);
     /// absent for beads. Its criteria above are the rods' (`crate::rods::run_point`).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -378,6 +378,7 @@ pub fn run_point(cfg: &RunConfig, threads: usize) -> Result<RunRecord, RunError>
         series: out.series,
         prefixes: Vec::new(),
         stopped_after: None,
+        stop_decision: None,
         rods: Some(RodSummary {
             aspect_ratio,
             n_rods: r.n_rods,

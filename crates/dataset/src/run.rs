@@ -236,6 +236,7 @@ pub fn run_point_with(
     let dump_every = opts.dump_every.max(1) as u64;
     let analysed_total = cfg.periods - cfg.transient;
     let mut stopped_after = None;
+    let mut last_decision = None;
 
     for k in 0..total_frames {
         if opts
@@ -318,9 +319,12 @@ pub fn run_point_with(
                 && done.is_multiple_of(STOP_EVERY)
                 && done < analysed_total
                 && let Ok(c) = world.install(|| criteria.finish())
-                && decided(c.delta_min, c.phi_caged, done)
             {
-                stopped_after = Some(done);
+                let d = stop_decision(c.delta_min, c.phi_caged, done);
+                last_decision = Some(d);
+                if d.decided {
+                    stopped_after = Some(done);
+                }
             }
         }
         let elapsed = started.elapsed().as_secs_f64();
@@ -384,6 +388,7 @@ pub fn run_point_with(
         series: result.series,
         prefixes: result.prefixes,
         stopped_after,
+        stop_decision: last_decision,
         rods: None,
     })
 }
@@ -404,10 +409,44 @@ pub const STOP_NOISE: (f64, f64) = (0.002394, 0.013816);
 /// changed no state; on 123 it changes one KS state of 76, where δmin drifts up through the
 /// threshold as periods accrue (docs/explore.md, "Stopping when decided: a replay").
 pub fn decided(delta_min: f64, phi_caged: f64, done: u32) -> bool {
+    stop_decision(delta_min, phi_caged, done).decided
+}
+
+/// The stopping rule's decision after `done` analysed periods, with its figures: what a record
+/// keeps of why its run stopped (or went on).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StopDecision {
+    /// Analysed periods at the check.
+    pub periods: u32,
+    /// δmin of those periods.
+    pub delta_min: f64,
+    /// Its standard error: the seed-to-seed SD at 60 periods × √(60/periods).
+    pub delta_min_error: f64,
+    /// φcaged of those periods.
+    pub phi_caged: f64,
+    /// Its standard error, likewise.
+    pub phi_caged_error: f64,
+    /// Standard errors each must lie beyond its threshold ([`STOP_Z`]).
+    pub z: f64,
+    /// Both criteria beyond their thresholds by z standard errors.
+    pub decided: bool,
+}
+
+/// The decision of `stop = "decided"` after `done` analysed periods ([`decided`]).
+pub fn stop_decision(delta_min: f64, phi_caged: f64, done: u32) -> StopDecision {
     let scale = (60.0 / done as f64).sqrt();
     let phi_threshold = CriteriaConfig::default().phi_caged_threshold;
-    delta_min.abs() > STOP_Z * STOP_NOISE.0 * scale
-        && (phi_caged - phi_threshold).abs() > STOP_Z * STOP_NOISE.1 * scale
+    let (delta_min_error, phi_caged_error) = (STOP_NOISE.0 * scale, STOP_NOISE.1 * scale);
+    StopDecision {
+        periods: done,
+        delta_min,
+        delta_min_error,
+        phi_caged,
+        phi_caged_error,
+        z: STOP_Z,
+        decided: delta_min.abs() > STOP_Z * delta_min_error
+            && (phi_caged - phi_threshold).abs() > STOP_Z * phi_caged_error,
+    }
 }
 
 fn state_name(state: &granclust_analysis::State) -> String {

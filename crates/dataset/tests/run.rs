@@ -83,6 +83,21 @@ fn a_decided_run_stops_and_reports_the_full_runs_prefix() {
     let (short, full) = (dense(Stop::Decided), dense(Stop::Full));
     assert_eq!(short.stopped_after, Some(10));
     assert_eq!(full.stopped_after, None);
+    // The record says why: the decision at the stop, its errors the 60-period SDs × √(60/10).
+    let d = short
+        .stop_decision
+        .expect("a decided run keeps its decision");
+    assert!(d.decided && d.periods == 10 && d.z == 3.0);
+    assert_eq!(
+        (d.delta_min, d.phi_caged),
+        (short.delta_min, short.phi_caged)
+    );
+    assert!((d.delta_min_error - 0.002394 * 6f64.sqrt()).abs() < 1e-15);
+    assert!(d.delta_min.abs() > 3.0 * d.delta_min_error);
+    assert_eq!(
+        full.stop_decision, None,
+        "no decision without stop = \"decided\""
+    );
     let prefix = full
         .prefixes
         .iter()
