@@ -353,15 +353,7 @@ pub fn run_point(cfg: &RunConfig, threads: usize) -> Result<RunRecord, RunError>
         phi_caged,
         phi_caged_phase: tau * p_caged as f64 * stride / fpp,
         delta_min_frame: Some(ks.delta_min_frame),
-        delta_min_frame_phase: out
-            .series
-            .iter()
-            .filter_map(|s| Some((s.delta_min?, s.delta_min_phase?)))
-            .fold(None, |best: Option<(f64, f64)>, x| match best {
-                Some(b) if b.0 <= x.0 => Some(b),
-                _ => Some(x),
-            })
-            .map(|(_, psi)| psi),
+        delta_min_frame_phase: frame_min_phase(&out.series, ks.delta_min_frame),
         phi_caged_frame: out.caged_frame.map(|c| c.0),
         phi_caged_frame_phase: out.caged_frame.map(|c| c.1),
         state_ks: ks.state_ks.clone(),
@@ -390,6 +382,17 @@ pub fn run_point(cfg: &RunConfig, threads: usize) -> Result<RunRecord, RunError>
             nematic_profile: r.nematic_profile,
         }),
     })
+}
+
+/// The phase of the frame-wise δmin `frame_min`: that of the first period whose own minimum it
+/// is, or ψ = 0 when no analysed period holds it — the closing frame at the end of the last
+/// period, which the rods' KS also takes (on phase 0) and the per-period series does not.
+fn frame_min_phase(series: &[granclust_analysis::PeriodCriteria], frame_min: f64) -> Option<f64> {
+    let in_series = series
+        .iter()
+        .find(|s| s.delta_min == Some(frame_min))
+        .and_then(|s| s.delta_min_phase);
+    Some(in_series.unwrap_or(0.0))
 }
 
 /// The rods' own figures in a sweep's [`RunRecord`] ([`run_point`]).
