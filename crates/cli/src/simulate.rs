@@ -391,17 +391,33 @@ fn print_summary(r: &RunRecord) {
         r.steps, r.wall_seconds, r.criteria_seconds, r.particle_steps_per_second, r.threads
     );
     if let Some(d) = &r.stop_decision {
+        if let Some(t) = &d.transient {
+            let last = t
+                .tests
+                .last()
+                .map_or_else(String::new, |(p, t)| format!(", Welch t = {t:+.2} at {p}"));
+            println!(
+                "transient: {} of at most {} periods ({}{last}; --stop decided)",
+                t.periods,
+                r.config.transient,
+                if t.stationary {
+                    "the profile stationary"
+                } else {
+                    "never found stationary"
+                }
+            );
+        }
         let why = format!(
             "δmin = {:+.4} ± {:.4}, φcaged = {:.4} ± {:.4} (each must lie {} standard errors from 0 and 0.05)",
             d.delta_min, d.delta_min_error, d.phi_caged, d.phi_caged_error, d.z
         );
+        let max = r.config.periods - r.config.transient;
         match r.stopped_after {
-            Some(a) => println!(
-                "stopped after {a} of {} analysed periods: δmin and φcaged both decided (--stop decided): {why}",
-                r.config.periods - r.config.transient
+            Some(a) if d.decided && d.periods == a => println!(
+                "stopped after {a} of {max} analysed periods: δmin and φcaged both decided (--stop decided): {why}"
             ),
-            None => println!(
-                "ran every analysed period: still undecided after {} (--stop decided): {why}",
+            _ => println!(
+                "ran every analysed period ({max}): still undecided after {} (--stop decided): {why}",
                 d.periods
             ),
         }

@@ -453,19 +453,33 @@ fn status(dir: &Path) -> anyhow::Result<ExitCode> {
         .iter()
         .any(|p| p.config.stop == granclust_dataset::record::Stop::Decided)
     {
-        let mut after = Vec::new();
+        let (mut after, mut transients, mut periods, mut full) = (Vec::new(), Vec::new(), 0, 0);
         for (p, s) in st.plan.points.iter().zip(&st.states) {
             if matches!(s, PointState::Done)
                 && let Some(f) = store::read_point(dir, p).map_err(sweep_error)?
-                && let Some(a) = f.record.get("stopped_after").and_then(|v| v.as_u64())
             {
-                after.push(a);
+                let d = &f.record["stop_decision"];
+                let transient = d["transient"]["periods"]
+                    .as_u64()
+                    .unwrap_or(u64::from(p.config.transient));
+                let analysed = f.record["stopped_after"]
+                    .as_u64()
+                    .unwrap_or(u64::from(p.config.periods - p.config.transient));
+                if f.record["stopped_after"].is_u64() {
+                    after.push(analysed);
+                    transients.push(transient);
+                }
+                periods += transient + analysed;
+                full += u64::from(p.config.periods);
             }
         }
-        let mean = after.iter().sum::<u64>() as f64 / after.len().max(1) as f64;
+        let mean = |v: &[u64]| v.iter().sum::<u64>() as f64 / v.len().max(1) as f64;
         println!(
-            "  stopped early (stop = \"decided\")  {} of {done}, after {mean:.1} analysed periods on average",
-            after.len()
+            "  stopped early (stop = \"decided\")  {} of {done}, after {:.1} transient + {:.1} analysed periods on average; {periods} of the full protocols' {full} periods ({:.0} %)",
+            after.len(),
+            mean(&transients),
+            mean(&after),
+            100.0 * periods as f64 / full.max(1) as f64
         );
     }
     let now = store::unix_now();

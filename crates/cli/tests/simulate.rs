@@ -465,7 +465,8 @@ fn simulate_stop_decided_stops_when_both_criteria_are_decided_and_says_so() {
         .unwrap();
     let text = String::from_utf8_lossy(&st.stdout);
     assert!(
-        text.contains("stopped early (stop = \"decided\")  0 of 1"),
+        text.contains("stopped early (stop = \"decided\")  0 of 1")
+            && text.contains("3 of the full protocols' 3 periods (100 %)"),
         "{text}"
     );
 }

@@ -15,6 +15,7 @@ pub mod record;
 pub mod rods;
 pub mod run;
 pub mod slurm;
+pub mod stop;
 pub mod store;
 pub mod sweep;
 

@@ -236,7 +236,13 @@ pub fn run_point_with(
     let dump_every = opts.dump_every.max(1) as u64;
     let analysed_total = cfg.periods - cfg.transient;
     let mut stopped_after = None;
-    let mut last_decision = None;
+    let mut last_decision: Option<StopDecision> = None;
+    // The first period analysed: the grid's transient, or with stop = "decided" the period
+    // where the transient watch finds the profile stationary (crate::stop).
+    let mut start = (cfg.stop == Stop::Full || cfg.transient == 0).then_some(cfg.transient);
+    let mut watch =
+        (start.is_none()).then(|| crate::stop::TransientWatch::new(frames, cfg.transient));
+    let mut transient_end: Option<TransientEnd> = None;
 
     for k in 0..total_frames {
         if opts
@@ -263,33 +269,43 @@ pub fn run_point_with(
             sink(world.time(), [world.x(), world.y(), world.z()]);
         }
         let period = (k / frames as u64) as u32;
-        if period >= cfg.transient {
+        let phase = (k % frames as u64) as usize;
+        let last_phase = phase == frames - 1;
+        let frame = || Frame {
+            time: world.time(),
+            x: world.x(),
+            y: world.y(),
+            z: world.z(),
+            radius: world.radius(),
+            walls: Walls::from_array(world.walls()),
+        };
+        if start.is_none()
+            && let Some(w) = watch.as_mut()
+        {
             let t0 = Instant::now();
-            let frame = Frame {
-                time: world.time(),
-                x: world.x(),
-                y: world.y(),
-                z: world.z(),
-                radius: world.radius(),
-                walls: Walls::from_array(world.walls()),
-            };
+            w.add_frame(phase, &frame());
+            if last_phase && let Some(end) = w.close_period() {
+                start = Some(end.periods);
+                transient_end = Some(end);
+            }
+            criteria_seconds += t0.elapsed().as_secs_f64();
+        } else if let Some(first) = start
+            && period >= first
+        {
+            let analysed = period - first;
+            let t0 = Instant::now();
+            let frame = frame();
             // On the engine's pool: a `--threads 1` run (a sweep job, a Slurm task with one
             // CPU) uses one thread for its criteria too, not one per core of the machine.
             world
-                .install(|| {
-                    criteria.add_frame(
-                        (period - cfg.transient) as usize,
-                        (k % frames as u64) as usize,
-                        &frame,
-                    )
-                })
+                .install(|| criteria.add_frame(analysed as usize, phase, &frame))
                 .map_err(|e| RunError::Failed(format!("frame at t = {} s: {e}", world.time())))?;
             let (spin_x, spin_y, spin_z) = world.spin();
             let opened = world.contacts_opened();
             dynamics
                 .add_frame(
-                    (period - cfg.transient) as usize,
-                    (k % frames as u64) as usize,
+                    analysed as usize,
+                    phase,
                     &frame,
                     &Motion {
                         v: [world.vx(), world.vy(), world.vz()],
@@ -300,7 +316,7 @@ pub fn run_point_with(
                 )
                 .map_err(|e| RunError::Failed(format!("frame at t = {} s: {e}", world.time())))?;
             let (kinetic_energy, max_overlap) = (world.kinetic_energy(), world.max_overlap());
-            if k % frames as u64 == 0 || stats.is_empty() {
+            if phase == 0 || stats.is_empty() {
                 stats.push(PeriodStats {
                     time: world.time(),
                     kinetic_energy: 0.0,
@@ -313,18 +329,21 @@ pub fn run_point_with(
             criteria_seconds += t0.elapsed().as_secs_f64();
             // With stop = "decided": after every 10th analysed period, the criteria of the
             // periods so far (those a run of exactly that length reports).
-            let done = period - cfg.transient + 1;
+            let done = analysed + 1;
             if cfg.stop == Stop::Decided
-                && k % frames as u64 == frames as u64 - 1
+                && last_phase
                 && done.is_multiple_of(STOP_EVERY)
                 && done < analysed_total
                 && let Ok(c) = world.install(|| criteria.finish())
             {
-                let d = stop_decision(c.delta_min, c.phi_caged, done);
-                last_decision = Some(d);
+                let d = stop_decision(c.delta_min, c.phi_caged, &c.series, done);
                 if d.decided {
                     stopped_after = Some(done);
                 }
+                last_decision = Some(d);
+            }
+            if last_phase && done == analysed_total {
+                stopped_after = stopped_after.or((first < cfg.transient).then_some(done));
             }
         }
         let elapsed = started.elapsed().as_secs_f64();
@@ -338,12 +357,16 @@ pub fn run_point_with(
         }
     }
     // Integrate to the end of the last period run.
-    let periods_run = stopped_after.map_or(cfg.periods, |a| cfg.transient + a);
+    let first = start.unwrap_or(cfg.transient);
+    let periods_run = first + stopped_after.unwrap_or(analysed_total);
     let end_step = (periods_run as f64 / cfg.frequency_hz / dt).round() as u64;
     if world.step_count() < end_step {
         world
             .advance(end_step - world.step_count())
             .map_err(|e| RunError::Failed(e.to_string()))?;
+    }
+    if let Some(d) = last_decision.as_mut() {
+        d.transient = transient_end;
     }
 
     let result = world
@@ -393,61 +416,7 @@ pub fn run_point_with(
     })
 }
 
-/// Analysed periods between two checks of `stop = "decided"`.
-pub const STOP_EVERY: u32 = 10;
-/// Standard errors beyond its threshold that decide a criterion.
-pub const STOP_Z: f64 = 3.0;
-/// Seed-to-seed SD of δmin and φcaged at 60 analysed periods, on the shipped dataset's 27
-/// replica points × 3 seeds (data/README.md, "Two estimators per criterion"; the explore
-/// specs' noise priors).
-pub const STOP_NOISE: (f64, f64) = (0.002394, 0.013816);
-
-/// The rule of `stop = "decided"`: after `done` analysed periods, δmin and φcaged are both
-/// decided when each lies beyond its threshold (0, and Tφ = 0.05) by more than [`STOP_Z`] of its
-/// standard error, taken as the seed-to-seed SD at 60 periods scaled by √(60/done) (the error of
-/// an average over fewer periods). Replayed on 69 full runs' prefixes before it was built, it
-/// changed no state; on 123 it changes one KS state of 76, where δmin drifts up through the
-/// threshold as periods accrue (docs/explore.md, "Stopping when decided: a replay").
-pub fn decided(delta_min: f64, phi_caged: f64, done: u32) -> bool {
-    stop_decision(delta_min, phi_caged, done).decided
-}
-
-/// The stopping rule's decision after `done` analysed periods, with its figures: what a record
-/// keeps of why its run stopped (or went on).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct StopDecision {
-    /// Analysed periods at the check.
-    pub periods: u32,
-    /// δmin of those periods.
-    pub delta_min: f64,
-    /// Its standard error: the seed-to-seed SD at 60 periods × √(60/periods).
-    pub delta_min_error: f64,
-    /// φcaged of those periods.
-    pub phi_caged: f64,
-    /// Its standard error, likewise.
-    pub phi_caged_error: f64,
-    /// Standard errors each must lie beyond its threshold ([`STOP_Z`]).
-    pub z: f64,
-    /// Both criteria beyond their thresholds by z standard errors.
-    pub decided: bool,
-}
-
-/// The decision of `stop = "decided"` after `done` analysed periods ([`decided`]).
-pub fn stop_decision(delta_min: f64, phi_caged: f64, done: u32) -> StopDecision {
-    let scale = (60.0 / done as f64).sqrt();
-    let phi_threshold = CriteriaConfig::default().phi_caged_threshold;
-    let (delta_min_error, phi_caged_error) = (STOP_NOISE.0 * scale, STOP_NOISE.1 * scale);
-    StopDecision {
-        periods: done,
-        delta_min,
-        delta_min_error,
-        phi_caged,
-        phi_caged_error,
-        z: STOP_Z,
-        decided: delta_min.abs() > STOP_Z * delta_min_error
-            && (phi_caged - phi_threshold).abs() > STOP_Z * phi_caged_error,
-    }
-}
+pub use crate::stop::{STOP_EVERY, STOP_NOISE, STOP_Z, StopDecision, TransientEnd, stop_decision};
 
 fn state_name(state: &granclust_analysis::State) -> String {
     state.to_string()

@@ -51,12 +51,20 @@ fn a_run_gives_the_same_record_on_one_and_two_threads() {
 /// 300 beads in a 12 × 8 × 8 mm cell at A = 1 mm, θ = π: a dense, caged gas whose δmin
 /// (+0.044) and φcaged (0.56) are both far from their thresholds after 10 analysed periods.
 fn dense(stop: granclust_dataset::record::Stop) -> granclust_dataset::RunRecord {
+    dense_run(stop, 30, 0)
+}
+
+fn dense_run(
+    stop: granclust_dataset::record::Stop,
+    periods: u32,
+    transient: u32,
+) -> granclust_dataset::RunRecord {
     let cfg = RunConfig {
         n_particles: 300,
         amplitude_mm: 1.0,
         phase_shift_pi: 1.0,
-        periods: 30,
-        transient: 0,
+        periods,
+        transient,
         frames_per_period: 12,
         caging_every: 1,
         cell: granclust_dem::config::Cell {
@@ -83,17 +91,21 @@ fn a_decided_run_stops_and_reports_the_full_runs_prefix() {
     let (short, full) = (dense(Stop::Decided), dense(Stop::Full));
     assert_eq!(short.stopped_after, Some(10));
     assert_eq!(full.stopped_after, None);
-    // The record says why: the decision at the stop, its errors the 60-period SDs × √(60/10).
+    // The record says why: the decision at the stop, its errors at least the 60-period SDs ×
+    // √(60/10), and the batch-means error of δmin from its two batches of 5 periods.
     let d = short
         .stop_decision
+        .clone()
         .expect("a decided run keeps its decision");
     assert!(d.decided && d.periods == 10 && d.z == 3.0);
     assert_eq!(
         (d.delta_min, d.phi_caged),
         (short.delta_min, short.phi_caged)
     );
-    assert!((d.delta_min_error - 0.002394 * 6f64.sqrt()).abs() < 1e-15);
+    let batch = d.delta_min_error_batch.expect("two batches of 5 periods");
+    assert_eq!(d.delta_min_error, (0.002394 * 6f64.sqrt()).max(batch));
     assert!(d.delta_min.abs() > 3.0 * d.delta_min_error);
+    assert_eq!(d.transient, None, "no transient to watch: the grid's is 0");
     assert_eq!(
         full.stop_decision, None,
         "no decision without stop = \"decided\""
@@ -113,9 +125,38 @@ fn a_decided_run_stops_and_reports_the_full_runs_prefix() {
     assert_eq!(short.config.stop, Stop::Decided);
 }
 
+/// With a transient to watch, a decided run ends it at the first block boundary (from 20
+/// periods) where the per-period δmin of the last two blocks of 10 agree (|Welch t| < 2), and
+/// from there it is the full run of the same seed with that transient: the same trajectory,
+/// the same criteria for the same analysed periods.
+#[test]
+fn a_decided_run_ends_a_stationary_transient_early_on_the_same_trajectory() {
+    use granclust_dataset::record::Stop;
+    let short = dense_run(Stop::Decided, 60, 40);
+    let d = short.stop_decision.clone().expect("a decision");
+    let t = d.transient.expect("the transient watch's end");
+    assert!(t.stationary, "the dense gas is stationary: {:?}", t.tests);
+    assert_eq!(t.periods, 20, "{:?}", t.tests);
+    assert_eq!(t.tests.len(), 1);
+    assert!(t.tests[0].0 == 20 && t.tests[0].1.abs() < 2.0);
+    assert_eq!(t.delta_min.len(), 20);
+    let a = short.stopped_after.expect("it stopped early");
+    // The full run of the same seed with that transient: its prefix of `a` periods.
+    let full = dense_run(Stop::Full, 20 + 20, 20);
+    assert_eq!(short.series[..], full.series[..a as usize]);
+    let prefix = full.prefixes.iter().find(|p| p.periods == a as usize);
+    let (delta_min, phi_caged) = prefix.map_or((full.delta_min, full.phi_caged), |p| {
+        (p.delta_min, p.phi_caged)
+    });
+    assert_eq!((short.delta_min, short.phi_caged), (delta_min, phi_caged));
+    assert_eq!(short.periods[0], full.periods[0], "the same trajectory");
+}
+
 #[test]
 fn the_stopping_rule_needs_both_criteria_three_errors_from_their_thresholds() {
-    use granclust_dataset::run::decided;
+    // The replicas' floor alone (no series): the rule as it stands before a run's own errors.
+    let decided =
+        |d: f64, phi: f64, k: u32| granclust_dataset::run::stop_decision(d, phi, &[], k).decided;
     // A deep gas (δmin 0.05, φcaged 0): KS is decided at once, caging only once
     // 3 · 0.013816 · √(60/k) < 0.05, i.e. k > 41.
     assert!(!decided(0.05, 0.0, 10));
