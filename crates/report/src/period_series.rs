@@ -21,6 +21,9 @@ pub struct PeriodPanel {
     pub y_label: String,
     /// `(period since the start of the excitation, value)` of each period's own extreme.
     pub per_period: Vec<(f64, f64)>,
+    /// `(period since the start of the excitation, value)` of each transient period's own
+    /// extreme (a `stop = "decided"` run's transient watch; empty otherwise).
+    pub transient: Vec<(f64, f64)>,
     /// `(period since the start, estimate)` of the phase-averaged estimate over the first
     /// analysed periods (empty in records without prefixes).
     pub cumulative: Vec<(f64, f64)>,
@@ -35,6 +38,10 @@ pub struct PeriodSeries {
     pub title: String,
     /// The panels.
     pub panels: Vec<PeriodPanel>,
+    /// Where a `stop = "decided"` run's transient test started the analysis (periods since the
+    /// start of the excitation), drawn as a vertical line; `None` for a protocol's fixed
+    /// transient.
+    pub analysis_start: Option<f64>,
 }
 
 impl Figure for PeriodSeries {
@@ -50,7 +57,11 @@ impl Figure for PeriodSeries {
         let root = root.titled(&self.title, text(20.0)).ctx()?;
         let areas = root.split_evenly((1, self.panels.len().max(1)));
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
-            let all = panel.per_period.iter().chain(&panel.cumulative);
+            let all = panel
+                .per_period
+                .iter()
+                .chain(&panel.transient)
+                .chain(&panel.cumulative);
             let (mut x0, mut x1, mut lo, mut hi) = (
                 f64::INFINITY,
                 f64::NEG_INFINITY,
@@ -60,13 +71,28 @@ impl Figure for PeriodSeries {
             for &(x, y) in all.filter(|p| p.0.is_finite() && p.1.is_finite()) {
                 (x0, x1, lo, hi) = (x0.min(x), x1.max(x), lo.min(y), hi.max(y));
             }
+            if self.analysis_start.is_some() {
+                // The transient from the start of the excitation, in every panel.
+                x0 = x0.min(0.0);
+            }
             if x0.partial_cmp(&x1) != Some(std::cmp::Ordering::Less) {
                 (x0, x1) = (x0.min(0.0), x0.max(0.0) + 1.0);
             }
             let pad = 0.08 * (hi - lo).max(1e-6);
-            let key = "blue dots: each period's own frames · black line: phase average of the periods so far · red dashed: threshold";
+            let key = if self.analysis_start.is_some() {
+                "grey: transient periods (line: where its test ended it) · blue: analysed periods · black: average so far · red dashed: threshold"
+            } else {
+                "blue dots: each period's own frames · black line: phase average of the periods so far · red dashed: threshold"
+            };
             let mut chart = ChartBuilder::on(area)
-                .caption(key, text(13.0))
+                .caption(
+                    key,
+                    text(if self.analysis_start.is_some() {
+                        10.0
+                    } else {
+                        13.0
+                    }),
+                )
                 .margin(14)
                 .x_label_area_size(52)
                 .y_label_area_size(74)
@@ -94,16 +120,28 @@ impl Figure for PeriodSeries {
                     .draw_series(std::iter::once(PathElement::new(piece, red)))
                     .ctx()?;
             }
+            let grey = RGBColor(130, 130, 130);
             let blue = RGBColor(31, 119, 180);
-            chart
-                .draw_series(
-                    panel
-                        .per_period
-                        .iter()
-                        .filter(|p| p.1.is_finite())
-                        .map(|&p| Circle::new(p, 3, blue.filled())),
-                )
-                .ctx()?;
+            // The transient's dots, then the analysed periods' (their own extremes).
+            for (points, colour) in [(&panel.transient, grey), (&panel.per_period, blue)] {
+                chart
+                    .draw_series(
+                        points
+                            .iter()
+                            .filter(|p| p.1.is_finite())
+                            .map(|&p| Circle::new(p, 3, colour.filled())),
+                    )
+                    .ctx()?;
+            }
+            if let Some(x) = self.analysis_start {
+                let (ylo, yhi) = (lo - pad, hi + pad);
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(x, ylo), (x, yhi)],
+                        ShapeStyle::from(&grey).stroke_width(2),
+                    )))
+                    .ctx()?;
+            }
             if !panel.cumulative.is_empty() {
                 let black = ShapeStyle::from(&BLACK).stroke_width(3);
                 chart

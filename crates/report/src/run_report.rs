@@ -137,7 +137,7 @@ pub fn write_run_report(
     if let Some(fig) = period_series(&run) {
         let files = save_figure(&fig, &out.join(FIGURES_DIR), "criteria-per-period")?;
         section.figures.push(FigureEntry {
-            caption: "The criteria period by period: each analysed period's own extreme (δmin of its frames; the largest caged fraction of its Voronoi frames) as dots, and the phase-averaged δmin and φcaged of the first 10, 20, … analysed periods as the black line: whether the state is stationary over the window, and when the estimate settles.".into(),
+            caption: "The criteria period by period: each analysed period's own extreme (δmin of its frames; the largest caged fraction of its Voronoi frames) as dots, and the phase-averaged δmin and φcaged of the first 10, 20, … analysed periods as the black line: whether the state is stationary over the window, and when the estimate settles. A run with stop = \"decided\" also shows its transient periods' own δmin (grey) and where its transient test ended the transient (grey line).".into(),
             files,
         });
     }
@@ -156,7 +156,12 @@ fn period_series(run: &RunView) -> Option<crate::period_series::PeriodSeries> {
     if run.series.is_empty() {
         return None;
     }
-    let start = run.config.transient as f64;
+    // A decided run's analysis starts where its transient test ended the transient.
+    let transient = run
+        .stop_decision
+        .as_ref()
+        .and_then(|d| d.transient.as_ref());
+    let start = transient.map_or(run.config.transient, |t| t.periods) as f64;
     let per = |f: &dyn Fn(&crate::inputs::run::PeriodView) -> Option<f64>| -> Vec<(f64, f64)> {
         run.series
             .iter()
@@ -165,7 +170,9 @@ fn period_series(run: &RunView) -> Option<crate::period_series::PeriodSeries> {
             .collect()
     };
     // The prefixes, then the whole window (the record's own estimate) as the line's last point.
-    let analysed = run.config.periods.saturating_sub(run.config.transient) as f64;
+    let analysed =
+        run.stopped_after
+            .unwrap_or(run.config.periods.saturating_sub(run.config.transient)) as f64;
     let cumulative = |f: &dyn Fn(&crate::inputs::run::PrefixView) -> Option<f64>,
                       whole: f64|
      -> Vec<(f64, f64)> {
@@ -186,12 +193,20 @@ fn period_series(run: &RunView) -> Option<crate::period_series::PeriodSeries> {
         PeriodPanel {
             y_label: "δmin (dimensionless)".into(),
             per_period: per(&|s| s.delta_min),
+            transient: transient.map_or_else(Vec::new, |t| {
+                t.delta_min
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, d)| Some((k as f64, (*d)?)))
+                    .collect()
+            }),
             cumulative: cumulative(&|p| p.delta_min, run.delta_min),
             threshold: (0.0, "cluster below 0".into()),
         },
         PeriodPanel {
             y_label: "caged fraction (dimensionless)".into(),
             per_period: per(&|s| s.caged_max),
+            transient: Vec::new(),
             cumulative: cumulative(&|p| p.phi_caged, run.phi_caged),
             threshold: (0.05, "cluster above 0.05".into()),
         },
@@ -199,5 +214,6 @@ fn period_series(run: &RunView) -> Option<crate::period_series::PeriodSeries> {
     Some(PeriodSeries {
         title: format!("criteria per period · {}", run.describe()),
         panels,
+        analysis_start: transient.map(|_| start),
     })
 }

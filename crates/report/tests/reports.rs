@@ -207,6 +207,29 @@ fn run_report_draws_the_profile_of_a_run_record() {
         md.contains("| φcaged, frame-wise (caging_frame) | 0.03000 | — | gas |"),
         "{md}"
     );
+    assert!(
+        !per.contains("grey: the transient"),
+        "no transient watch in a full run"
+    );
+
+    // A decided run: its transient's own δmin in grey (3 periods, one NaN-free each), the
+    // analysis from period 3, where its test ended the transient.
+    let mut decided = run.clone();
+    decided["stopped_after"] = json!(2);
+    decided["stop_decision"] = json!({"periods": 2, "transient": {"periods": 3, "stationary": true,
+        "tests": [[3, 0.5]], "delta_min": [0.01, 0.02, 0.015]}});
+    let path = dir.path().join("decided.json");
+    std::fs::write(&path, decided.to_string()).unwrap();
+    let out = dir.path().join("decided");
+    write_run_report(&path, &out, vec![]).unwrap();
+    let per = std::fs::read_to_string(out.join("figures/criteria-per-period.svg")).unwrap();
+    assert!(per.contains("grey: transient periods"), "{per}");
+    assert_eq!(
+        per.matches("fill=\"#828282\"").count(),
+        3,
+        "the 3 transient periods"
+    );
+    assert_eq!(per.matches("fill=\"#1F77B4\"").count(), 3);
 }
 
 #[test]

@@ -90,6 +90,30 @@ pub struct RunView {
     pub transport_ratio: Option<f64>,
     /// The dynamic observables, as far as the report shows them.
     pub dynamics: Option<DynamicsView>,
+    /// With `stop = "decided"`: the analysed periods after which the run stopped (absent when
+    /// it went the protocol's full length).
+    pub stopped_after: Option<u32>,
+    /// With `stop = "decided"`: the rule's last decision, as far as the report shows it.
+    pub stop_decision: Option<StopView>,
+}
+
+/// The stopping rule's decision in a record (`granclust_dataset::stop::StopDecision`), as far
+/// as the report shows it.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct StopView {
+    /// How the transient ended (absent in records before the transient test).
+    pub transient: Option<TransientView>,
+}
+
+/// How a decided run's transient ended.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct TransientView {
+    /// Periods discarded.
+    pub periods: u32,
+    /// Each transient period's own δmin.
+    pub delta_min: Vec<Option<f64>>,
 }
 
 /// The dynamic observables of a run record, as far as the report needs them.
