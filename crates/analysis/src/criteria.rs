@@ -439,6 +439,53 @@ impl CriteriaAccumulator {
         phase: usize,
         frame: &Frame,
     ) -> Result<(), AnalysisError> {
+        self.check_frame(phase, frame)?;
+        // The expensive, fallible part first, so that an error leaves no half-added frame.
+        let caged = if self.is_caging_period(period) {
+            Some(caged_fraction_prefiltered_unchecked(
+                frame,
+                self.cfg.caged_threshold,
+            )?)
+        } else {
+            None
+        };
+        self.insert(period, phase, frame, caged);
+        Ok(())
+    }
+
+    /// The caged fraction of a frame at this accumulator's threshold: what [`Self::add_frame`]
+    /// computes on a caging period, for a caller that feeds the same frame to two
+    /// accumulators ([`Self::add_frame_with_caged`]).
+    pub fn caged_fraction(&self, frame: &Frame) -> Result<f64, AnalysisError> {
+        frame.validate()?;
+        caged_fraction_prefiltered_unchecked(frame, self.cfg.caged_threshold)
+    }
+
+    /// [`Self::add_frame`] with the frame's caged fraction computed by the caller
+    /// ([`Self::caged_fraction`]), `Some` exactly on caging periods: the same sums, bit for bit.
+    pub fn add_frame_with_caged(
+        &mut self,
+        period: usize,
+        phase: usize,
+        frame: &Frame,
+        caged: Option<f64>,
+    ) -> Result<(), AnalysisError> {
+        self.check_frame(phase, frame)?;
+        if caged.is_some() != self.is_caging_period(period) {
+            return Err(AnalysisError::BadFrame {
+                time: frame.time,
+                reason: format!(
+                    "period {period}: a caged fraction must be given exactly on caging periods (every {})",
+                    self.cfg.caging_every
+                ),
+            });
+        }
+        self.insert(period, phase, frame, caged);
+        Ok(())
+    }
+
+    /// The checks of [`Self::add_frame`] before anything is computed.
+    fn check_frame(&self, phase: usize, frame: &Frame) -> Result<(), AnalysisError> {
         if phase >= self.cfg.phases {
             return Err(AnalysisError::PhaseOutOfRange {
                 phase,
@@ -463,15 +510,11 @@ impl CriteriaAccumulator {
                 got: frame.len(),
             });
         }
-        // The expensive, fallible part first, so that an error leaves no half-added frame.
-        let caged = if self.is_caging_period(period) {
-            Some(caged_fraction_prefiltered_unchecked(
-                frame,
-                self.cfg.caged_threshold,
-            )?)
-        } else {
-            None
-        };
+        Ok(())
+    }
+
+    /// Adds a checked frame and its caged fraction (on caging periods).
+    fn insert(&mut self, period: usize, phase: usize, frame: &Frame, caged: Option<f64>) {
         let k = self.cfg.slices;
         let row = phase * k..(phase + 1) * k;
         let w = frame.walls;
@@ -526,7 +569,6 @@ impl CriteriaAccumulator {
         self.frames += 1;
         self.beads = Some(frame.len());
         self.last_time = Some(frame.time);
-        Ok(())
     }
 
     /// Frames accumulated so far.

@@ -79,9 +79,12 @@ pub struct Args {
     /// The default 10 keeps the criteria a small part of a run's wall time.
     #[arg(long, default_value_t = 10)]
     caging_every: u32,
-    /// `full`: every period of the protocol; `decided`: end the analysis at the first 10th
-    /// analysed period where δmin and φcaged both lie 3 standard errors beyond their thresholds
-    /// (the record says when, as `stopped_after`; docs/explore.md, "Stopping when decided").
+    /// `full`: every period of the protocol; `decided`: end the transient once the packing
+    /// profile is stationary (from 20 periods; --transient is the maximum), then the analysis at
+    /// the first 10th analysed period where δmin and φcaged both lie 3 standard errors beyond
+    /// their thresholds; a run undecided after as many analysed periods as the protocol's goes
+    /// on to the protocol's end and reports its window (the record says when and why, as
+    /// `stopped_after` and `stop_decision`; docs/explore.md, "Stopping when decided").
     #[arg(long, value_enum, default_value = "full")]
     stop: StopArg,
     /// Stop as unstable when an overlap exceeds this fraction of d (allowed: (0, 0.5]). The
@@ -415,6 +418,10 @@ fn print_summary(r: &RunRecord) {
         match r.stopped_after {
             Some(a) if d.decided && d.periods == a => println!(
                 "stopped after {a} of {max} analysed periods: δmin and φcaged both decided (--stop decided): {why}"
+            ),
+            _ if d.full_window => println!(
+                "undecided after {} periods of its own window: went on to the protocol's end and reports the grid's {max} analysed periods (--stop decided): {why}",
+                d.periods
             ),
             _ => println!(
                 "ran every analysed period ({max}): still undecided after {} (--stop decided): {why}",

@@ -454,13 +454,18 @@ fn status(dir: &Path) -> anyhow::Result<ExitCode> {
         .any(|p| p.config.stop == granclust_dataset::record::Stop::Decided)
     {
         let (mut after, mut transients, mut periods, mut full) = (Vec::new(), Vec::new(), 0, 0);
+        let mut fallbacks = 0;
         for (p, s) in st.plan.points.iter().zip(&st.states) {
             if matches!(s, PointState::Done)
                 && let Some(f) = store::read_point(dir, p).map_err(sweep_error)?
             {
                 let d = &f.record["stop_decision"];
+                // A run that fell back to the grid's window ran the grid's transient too.
+                let fell_back = d["full_window"].as_bool() == Some(true);
+                fallbacks += usize::from(fell_back);
                 let transient = d["transient"]["periods"]
                     .as_u64()
+                    .filter(|_| !fell_back)
                     .unwrap_or(u64::from(p.config.transient));
                 let analysed = f.record["stopped_after"]
                     .as_u64()
@@ -475,7 +480,7 @@ fn status(dir: &Path) -> anyhow::Result<ExitCode> {
         }
         let mean = |v: &[u64]| v.iter().sum::<u64>() as f64 / v.len().max(1) as f64;
         println!(
-            "  stopped early (stop = \"decided\")  {} of {done}, after {:.1} transient + {:.1} analysed periods on average; {periods} of the full protocols' {full} periods ({:.0} %)",
+            "  stopped early (stop = \"decided\")  {} of {done}, after {:.1} transient + {:.1} analysed periods on average; {fallbacks} undecided went the full protocol; {periods} of the full protocols' {full} periods ({:.0} %)",
             after.len(),
             mean(&transients),
             mean(&after),

@@ -222,8 +222,8 @@ pub struct Protocol {
     /// Voronoi caging on every m-th analysed period. Default: 1.
     #[serde(default = "default_caging_every")]
     pub caging_every: u32,
-    /// `"full"` (default) or `"decided"`: stop each run's analysis once δmin and φcaged are
-    /// decided (`granclust_dataset::run::decided`).
+    /// `"full"` (default) or `"decided"`: end each run's transient once its profile is
+    /// stationary and its analysis once δmin and φcaged are decided (`granclust_dataset::stop`).
     #[serde(default)]
     pub stop: crate::record::Stop,
 }

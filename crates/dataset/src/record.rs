@@ -62,9 +62,10 @@ pub struct RunConfig {
     #[serde(default, skip_serializing_if = "is_default_contact")]
     pub contact: ContactLaw,
     /// When the analysis ends: `Full` (the protocol's periods, the default, left out of the
-    /// JSON so that earlier records and plans read and compare unchanged) or `Decided` (at the
-    /// first multiple of 10 analysed periods where δmin and φcaged both lie beyond their
-    /// thresholds by 3 standard errors: `crate::run::decided`).
+    /// JSON so that earlier records and plans read and compare unchanged) or `Decided` (the
+    /// transient ends once the profile is stationary, the analysis at the first multiple of 10
+    /// analysed periods where δmin and φcaged both lie beyond their thresholds by 3 standard
+    /// errors: `crate::stop`).
     #[serde(default, skip_serializing_if = "Stop::is_full")]
     pub stop: Stop,
     /// The particle shape: beads (the default, left out of the JSON so that earlier records and
@@ -306,13 +307,15 @@ pub struct RunRecord {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub prefixes: Vec<granclust_analysis::PrefixCriteria>,
     /// With `stop = "decided"`: the analysed periods after which the run stopped, its criteria
-    /// being those of that prefix (absent when the run went the protocol's full length).
+    /// being those of that prefix of its window (absent when the run went the protocol's full
+    /// length).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped_after: Option<u32>,
     /// With `stop = "decided"`: the decision at the last check (after `stopped_after`
-    /// periods, or at the last multiple of 10 before the protocol's end when the run went its
-    /// full length): each criterion's distance from its threshold, its standard error and z
-    /// (`crate::run::stop_decision`). Absent without `stop = "decided"`.
+    /// periods, or the last check of the run's window when it went the protocol's full
+    /// length): each criterion's value, its standard errors and z, how the transient ended and
+    /// whether the run fell back to the grid's window (`crate::stop::StopDecision`). Absent
+    /// without `stop = "decided"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop_decision: Option<crate::run::StopDecision>,
     /// A rod run's own figures (ℓ, the rod count, how caging was sampled, the nematic order);

@@ -164,6 +164,83 @@ fn check_protocol(cfg: &RunConfig) -> Result<(), RunError> {
     Ok(())
 }
 
+/// One analysis window of a run: the criteria, the dynamic observables and the engine's health
+/// per period, from period `first` (the end of the transient) on.
+struct Window {
+    first: u32,
+    criteria: CriteriaAccumulator,
+    dynamics: DynamicsAccumulator,
+    stats: Vec<PeriodStats>,
+}
+
+impl Window {
+    fn new(cfg: &RunConfig, first: u32) -> Result<Self, RunError> {
+        let frames = cfg.frames_per_period as usize;
+        let criteria_cfg = CriteriaConfig {
+            phases: frames,
+            caging_every: cfg.caging_every as usize,
+            ..CriteriaConfig::default()
+        };
+        Ok(Self {
+            first,
+            criteria: CriteriaAccumulator::new(criteria_cfg)
+                .map_err(|e| RunError::Config(e.to_string()))?,
+            dynamics: DynamicsAccumulator::new(dynamics_config(cfg, frames))
+                .map_err(|e| RunError::Config(e.to_string()))?,
+            // The per-period stats grow as periods arrive; the preallocation is bounded so that
+            // a request for billions of periods fails as a long run, not as an allocation abort.
+            stats: Vec::with_capacity(((cfg.periods - cfg.transient) as usize).min(1 << 20)),
+        })
+    }
+
+    /// Adds the frame at `phase` of `period` (≥ `first`), with its caged fraction on the
+    /// window's caging periods.
+    fn add(
+        &mut self,
+        world: &World,
+        period: u32,
+        phase: usize,
+        frame: &Frame,
+        caged: Option<f64>,
+    ) -> Result<(), RunError> {
+        let failed = |e: granclust_analysis::AnalysisError| {
+            RunError::Failed(format!("frame at t = {} s: {e}", world.time()))
+        };
+        let analysed = (period - self.first) as usize;
+        self.criteria
+            .add_frame_with_caged(analysed, phase, frame, caged)
+            .map_err(failed)?;
+        let (spin_x, spin_y, spin_z) = world.spin();
+        let opened = world.contacts_opened();
+        self.dynamics
+            .add_frame(
+                analysed,
+                phase,
+                frame,
+                &Motion {
+                    v: [world.vx(), world.vy(), world.vz()],
+                    spin: Some([spin_x, spin_y, spin_z]),
+                    contacts_opened: Some(&opened),
+                    ids: None,
+                },
+            )
+            .map_err(failed)?;
+        let frames = self.criteria.config().phases;
+        let (kinetic_energy, max_overlap) = (world.kinetic_energy(), world.max_overlap());
+        if phase == 0 || self.stats.is_empty() {
+            self.stats.push(PeriodStats {
+                time: world.time(),
+                kinetic_energy: 0.0,
+                max_overlap: 0.0,
+            });
+        }
+        let last = self.stats.last_mut().expect("pushed above");
+        last.kinetic_energy += kinetic_energy / frames as f64;
+        last.max_overlap = last.max_overlap.max(max_overlap);
+        Ok(())
+    }
+}
+
 /// Runs one point with default options.
 pub fn run_point(
     cfg: &RunConfig,
@@ -216,33 +293,26 @@ pub fn run_point_with(
     };
 
     let frames = cfg.frames_per_period as usize;
-    let criteria_cfg = CriteriaConfig {
-        phases: frames,
-        caging_every: cfg.caging_every as usize,
-        ..CriteriaConfig::default()
-    };
-    let mut criteria =
-        CriteriaAccumulator::new(criteria_cfg).map_err(|e| RunError::Config(e.to_string()))?;
-    let mut dynamics = DynamicsAccumulator::new(dynamics_config(cfg, frames))
-        .map_err(|e| RunError::Config(e.to_string()))?;
     let frame_interval = 1.0 / (cfg.frequency_hz * frames as f64);
     let total_frames = cfg.periods as u64 * frames as u64;
     let n = world.len();
-    // The per-frame stats grow as frames arrive; the preallocation is bounded so that a
-    // request for billions of periods fails as a long run, not as an allocation abort.
-    let mut stats: Vec<PeriodStats> =
-        Vec::with_capacity(((cfg.periods - cfg.transient) as usize).min(1 << 20));
     let mut criteria_seconds = 0.0;
     let dump_every = opts.dump_every.max(1) as u64;
     let analysed_total = cfg.periods - cfg.transient;
     let mut stopped_after = None;
     let mut last_decision: Option<StopDecision> = None;
-    // The first period analysed: the grid's transient, or with stop = "decided" the period
+    // The analysis window: from the grid's transient, or with stop = "decided" from the period
     // where the transient watch finds the profile stationary (crate::stop).
-    let mut start = (cfg.stop == Stop::Full || cfg.transient == 0).then_some(cfg.transient);
+    let mut window = (cfg.stop == Stop::Full || cfg.transient == 0)
+        .then(|| Window::new(cfg, cfg.transient))
+        .transpose()?;
     let mut watch =
-        (start.is_none()).then(|| crate::stop::TransientWatch::new(frames, cfg.transient));
+        (window.is_none()).then(|| crate::stop::TransientWatch::new(frames, cfg.transient));
     let mut transient_end: Option<TransientEnd> = None;
+    // A decided run whose transient ended early also keeps the grid's window, from the grid's
+    // transient on: what it reports when its own window stays undecided.
+    let mut reference: Option<Window> = None;
+    let mut window_open = true;
 
     for k in 0..total_frames {
         if opts
@@ -271,7 +341,8 @@ pub fn run_point_with(
         let period = (k / frames as u64) as u32;
         let phase = (k % frames as u64) as usize;
         let last_phase = phase == frames - 1;
-        let frame = || Frame {
+        let t0 = Instant::now();
+        let frame = Frame {
             time: world.time(),
             x: world.x(),
             y: world.y(),
@@ -279,62 +350,49 @@ pub fn run_point_with(
             radius: world.radius(),
             walls: Walls::from_array(world.walls()),
         };
-        if start.is_none()
+        if window.is_none()
             && let Some(w) = watch.as_mut()
         {
-            let t0 = Instant::now();
-            w.add_frame(phase, &frame());
+            w.add_frame(phase, &frame);
             if last_phase && let Some(end) = w.close_period() {
-                start = Some(end.periods);
+                window = Some(Window::new(cfg, end.periods)?);
+                if end.periods < cfg.transient {
+                    reference = Some(Window::new(cfg, cfg.transient)?);
+                }
                 transient_end = Some(end);
             }
-            criteria_seconds += t0.elapsed().as_secs_f64();
-        } else if let Some(first) = start
-            && period >= first
-        {
-            let analysed = period - first;
-            let t0 = Instant::now();
-            let frame = frame();
-            // On the engine's pool: a `--threads 1` run (a sweep job, a Slurm task with one
-            // CPU) uses one thread for its criteria too, not one per core of the machine.
-            world
-                .install(|| criteria.add_frame(analysed as usize, phase, &frame))
-                .map_err(|e| RunError::Failed(format!("frame at t = {} s: {e}", world.time())))?;
-            let (spin_x, spin_y, spin_z) = world.spin();
-            let opened = world.contacts_opened();
-            dynamics
-                .add_frame(
-                    analysed as usize,
-                    phase,
-                    &frame,
-                    &Motion {
-                        v: [world.vx(), world.vy(), world.vz()],
-                        spin: Some([spin_x, spin_y, spin_z]),
-                        contacts_opened: Some(&opened),
-                        ids: None,
-                    },
+        } else if let Some(w) = window.as_mut() {
+            let own = window_open && period >= w.first;
+            let grid = reference.as_ref().is_some_and(|r| period >= r.first);
+            // One Voronoi pass for both windows where both sample caging on this period.
+            let need = |w: &Window| w.criteria.is_caging_period((period - w.first) as usize);
+            let caged = if (own && need(w)) || (grid && reference.as_ref().is_some_and(need)) {
+                Some(
+                    world
+                        .install(|| w.criteria.caged_fraction(&frame))
+                        .map_err(|e| {
+                            RunError::Failed(format!("frame at t = {} s: {e}", world.time()))
+                        })?,
                 )
-                .map_err(|e| RunError::Failed(format!("frame at t = {} s: {e}", world.time())))?;
-            let (kinetic_energy, max_overlap) = (world.kinetic_energy(), world.max_overlap());
-            if phase == 0 || stats.is_empty() {
-                stats.push(PeriodStats {
-                    time: world.time(),
-                    kinetic_energy: 0.0,
-                    max_overlap: 0.0,
-                });
+            } else {
+                None
+            };
+            if own {
+                w.add(&world, period, phase, &frame, caged.filter(|_| need(w)))?;
             }
-            let last = stats.last_mut().expect("pushed above");
-            last.kinetic_energy += kinetic_energy / frames as f64;
-            last.max_overlap = last.max_overlap.max(max_overlap);
-            criteria_seconds += t0.elapsed().as_secs_f64();
-            // With stop = "decided": after every 10th analysed period, the criteria of the
+            if grid && let Some(r) = reference.as_mut() {
+                let c = caged.filter(|_| need(r));
+                r.add(&world, period, phase, &frame, c)?;
+            }
+            // With stop = "decided": after every 10th period of its window, the criteria of the
             // periods so far (those a run of exactly that length reports).
-            let done = analysed + 1;
-            if cfg.stop == Stop::Decided
+            let done = period + 1 - w.first;
+            if own
+                && cfg.stop == Stop::Decided
                 && last_phase
                 && done.is_multiple_of(STOP_EVERY)
-                && done < analysed_total
-                && let Ok(c) = world.install(|| criteria.finish())
+                && (done < analysed_total || reference.is_some())
+                && let Ok(c) = world.install(|| w.criteria.finish())
             {
                 let d = stop_decision(c.delta_min, c.phi_caged, &c.series, done);
                 if d.decided {
@@ -342,10 +400,13 @@ pub fn run_point_with(
                 }
                 last_decision = Some(d);
             }
-            if last_phase && done == analysed_total {
-                stopped_after = stopped_after.or((first < cfg.transient).then_some(done));
+            if own && last_phase && done == analysed_total && stopped_after.is_none() {
+                // Undecided over a window of the protocol's length: a window that started
+                // early gives way to the grid's, which runs to the protocol's end.
+                window_open = false;
             }
         }
+        criteria_seconds += t0.elapsed().as_secs_f64();
         let elapsed = started.elapsed().as_secs_f64();
         progress(RunProgress {
             periods_done: (k + 1) as f64 / frames as f64,
@@ -356,9 +417,16 @@ pub fn run_point_with(
             break;
         }
     }
+    let own = window.ok_or_else(|| RunError::Failed("the run analysed no period".into()))?;
+    // The window reported: the run's own when it decided (or is the grid's), else the grid's.
+    let full_window = stopped_after.is_none() && reference.is_some();
+    let reported = if full_window {
+        reference.expect("checked above")
+    } else {
+        own
+    };
     // Integrate to the end of the last period run.
-    let first = start.unwrap_or(cfg.transient);
-    let periods_run = first + stopped_after.unwrap_or(analysed_total);
+    let periods_run = reported.first + stopped_after.unwrap_or(analysed_total);
     let end_step = (periods_run as f64 / cfg.frequency_hz / dt).round() as u64;
     if world.step_count() < end_step {
         world
@@ -367,8 +435,14 @@ pub fn run_point_with(
     }
     if let Some(d) = last_decision.as_mut() {
         d.transient = transient_end;
+        d.full_window = full_window;
     }
-
+    let Window {
+        criteria,
+        dynamics,
+        stats,
+        ..
+    } = reported;
     let result = world
         .install(|| criteria.finish())
         .map_err(|e| RunError::Failed(e.to_string()))?;

@@ -15,7 +15,16 @@
 //!   own batch-means error (δmin: the per-period δmin in blocks of [`BATCH_PERIODS`], at least
 //!   two blocks; φcaged: the caging periods' largest caged fractions, at least
 //!   [`MIN_CAGING_BATCHES`]). The floor holds where a few batches would understate the error;
-//!   the batches hold where a run is noisier than the replicas.
+//!   the batches hold where a run is noisier than the replicas. The checks run up to a
+//!   window as long as the protocol's analysis (60 periods).
+//! - **The fallback**: a run whose transient ended early and whose window is still undecided
+//!   at its last check goes on to the protocol's end and reports the grid's window (from the
+//!   grid's transient, accumulated beside its own from there on, one Voronoi pass for both):
+//!   the full protocol's criteria bit for bit. The transient test looks at the profile only,
+//!   and near the boundary the caged fraction keeps growing after the profile is stationary
+//!   (at (2976, 5 mm, 0.375π and 0.75π) φcaged read 0.045 and 0.050 after 20 + 60 and 30 + 60
+//!   periods against 0.069 and 0.089 after 60 + 60, same trajectories; docs/explore.md): a
+//!   run the rule cannot decide is given the reference protocol.
 //!
 //! A decided run follows the trajectory of the full run of the same seed (the analysis
 //! never feeds back into the engine), so the rule can be checked against full runs.
@@ -70,6 +79,11 @@ pub struct StopDecision {
     /// test existed, whose transient was the grid's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub transient: Option<TransientEnd>,
+    /// True when the run's own window (after a transient that ended early) stayed undecided
+    /// at every check up to the protocol's length, so the run went on to the protocol's end
+    /// and reports the grid's window: the full protocol's criteria, bit for bit.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub full_window: bool,
 }
 
 /// How the transient of a `stop = "decided"` run ended.
@@ -117,6 +131,7 @@ pub fn stop_decision(
         decided: delta_min.abs() > STOP_Z * delta_min_error
             && (phi_caged - phi_threshold).abs() > STOP_Z * phi_caged_error,
         transient: None,
+        full_window: false,
     }
 }
 

@@ -152,6 +152,50 @@ fn a_decided_run_ends_a_stationary_transient_early_on_the_same_trajectory() {
     assert_eq!(short.periods[0], full.periods[0], "the same trajectory");
 }
 
+/// A decided run whose transient ended early but whose own window stays undecided goes on to
+/// the protocol's end and reports the grid's window: the full run's criteria bit for bit.
+/// 200 beads at A = 2 mm are a dilute gas with φcaged = 0, 0.05 from the caging threshold:
+/// undecided at 10 analysed periods (3 errors there are 0.10).
+#[test]
+fn an_undecided_decided_run_falls_back_to_the_full_protocol_exactly() {
+    use granclust_dataset::record::Stop;
+    let run = |stop| {
+        let cfg = RunConfig {
+            n_particles: 200,
+            amplitude_mm: 2.0,
+            phase_shift_pi: 1.0,
+            periods: 40,
+            transient: 30,
+            frames_per_period: 12,
+            caging_every: 1,
+            seed: 20261225,
+            stop,
+            ..RunConfig::default()
+        };
+        let opts = RunOptions {
+            threads: 1,
+            ..RunOptions::default()
+        };
+        run_point_with(&cfg, opts, &mut |_| {}).expect("the dilute point runs")
+    };
+    let (decided, full) = (run(Stop::Decided), run(Stop::Full));
+    let d = decided.stop_decision.clone().expect("a decision");
+    let t = d.transient.clone().expect("the transient watch's end");
+    assert_eq!((t.periods, t.stationary), (20, true), "{:?}", t.tests);
+    assert!(!d.decided && d.full_window && d.periods == 10, "{d:?}");
+    assert_eq!(decided.stopped_after, None);
+    assert_eq!(decided.steps, full.steps);
+    assert_eq!(
+        (decided.delta_min, decided.phi_caged),
+        (full.delta_min, full.phi_caged)
+    );
+    assert_eq!(decided.series, full.series);
+    assert_eq!(decided.delta, full.delta);
+    assert_eq!(decided.caged_fraction, full.caged_fraction);
+    assert_eq!(decided.periods, full.periods);
+    assert_eq!(decided.dynamics, full.dynamics);
+}
+
 #[test]
 fn the_stopping_rule_needs_both_criteria_three_errors_from_their_thresholds() {
     // The replicas' floor alone (no series): the rule as it stands before a run's own errors.
