@@ -30,6 +30,44 @@ def value(criterion, r):
     return r["delta_min"] if criterion == "ks" else r["phi_caged"]
 
 
+def standard_error(values):
+    n = len(values)
+    mean = sum(values) / n
+    var = sum((v - mean) ** 2 for v in values) / (n - 1)
+    return (var / n) ** 0.5
+
+
+def decision(r, k):
+    """granclust_dataset::stop::stop_decision of a record's window after k analysed periods
+    (the record's own criteria and series being those of exactly k periods)."""
+    series = r["series"][:k]
+    per = [p["delta_min"] for p in series if p["delta_min"] is not None]
+    batches = [sum(per[i:i + 5]) / 5 for i in range(0, len(per) - len(per) % 5, 5)]
+    caged = [p["caged_max"] for p in series if p.get("caged_max") is not None]
+    scale = (60 / k) ** 0.5
+    e_d = max(SD["ks"] * scale, standard_error(batches) if len(batches) >= 2 else 0.0)
+    e_c = max(SD["caging"] * scale, standard_error(caged) if len(caged) >= 3 else 0.0)
+    return abs(r["delta_min"]) > 3 * e_d and abs(r["phi_caged"] - PHI_T) > 3 * e_c
+
+
+def with_fallback(d, r):
+    """What the rule with the fallback reports for a run made without it: the decided run's
+    record when it decided (its checks at 10 … 50, and at 60 when its transient ended early),
+    else the full run of the same seed. Returns (record, periods run, steps, fell back)."""
+    sd = d["stop_decision"]
+    t = sd["transient"]["periods"] if sd.get("transient") else d["config"]["transient"]
+    max_a = d["config"]["periods"] - d["config"]["transient"]
+    a = d.get("stopped_after") or max_a
+    early = t < d["config"]["transient"]
+    if d.get("stopped_after") and sd["decided"] and sd["periods"] == a and a < max_a:
+        return d, t + a, d["steps"], False
+    if early and decision(d, max_a):
+        return d, t + max_a, d["steps"], False
+    if not early:
+        return d, t + a, d["steps"], False
+    return r, r["config"]["periods"], r["steps"], True
+
+
 def main(shipped, replay, band_path=None):
     full = {}
     for f in glob.glob(os.path.join(shipped, "points", "*.json")):
@@ -123,6 +161,33 @@ def main(shipped, replay, band_path=None):
         f"({100 * sum(cs_dec) / sum(cs_full):.1f} %; those were timed on an earlier engine version, "
         f"{sorted({r['version'] for _, _, r in rows})[0]}, and another machine load)."
     )
+    # The rule with the fallback (docs/explore.md, step 3), fixed after plan indices 0–49.
+    for label, subset in (
+        ("all runs", rows),
+        ("blind test (plan index ≥ 50)", [x for x in rows if x[0]["index"] >= 50]),
+    ):
+        if not subset:
+            continue
+        print(f"\nWith the fallback, {label}: {len(subset)} runs.\n")
+        print("| criterion | states equal to the full run's | disagreements |")
+        print("| --- | --- | --- |")
+        derived = [(p, with_fallback(d, r), r) for p, d, r in subset]
+        for c in ("ks", "caging"):
+            bad = [(p, v, r) for p, v, r in derived if state(c, v[0]) != state(c, r)]
+            eq = len(subset) - len(bad)
+            text = "; ".join(
+                f"({r['config']['n_particles']}, {r['config']['amplitude_mm']}, {r['config']['phase_shift_pi']}, r{p['replica']}): "
+                f"{value(c, v[0]):+.4f} after {v[1]} periods → {value(c, r):+.4f}"
+                for p, v, r in bad
+            ) or "—"
+            print(f"| {c} | {eq} of {len(subset)} ({100 * eq / len(subset):.1f} %) | {text} |")
+        fell = sum(v[3] for _, v, _ in derived)
+        share_p = sum(v[1] for _, v, _ in derived) / sum(r["config"]["periods"] for _, _, r in derived)
+        share_s = sum(v[2] for _, v, _ in derived) / sum(r["steps"] for _, _, r in derived)
+        print(
+            f"\n{fell} of {len(subset)} fall back to the full protocol; the rule runs "
+            f"{100 * share_p:.1f} % of the full protocols' periods, {100 * share_s:.1f} % of their steps."
+        )
 
 
 if __name__ == "__main__":
