@@ -13,7 +13,7 @@ use anyhow::Context;
 use granclust_dataset::explore::{self, Explore, Next};
 use granclust_dataset::slurm;
 use granclust_dataset::sweep::RunOptions;
-use granclust_explore::acquire::{Criterion, Uncertainty};
+use granclust_explore::acquire::{Acquisition, Criterion, Uncertainty};
 use granclust_explore::oracle::{self, CurveOptions, Oracle};
 
 use crate::error::bad_input;
@@ -67,9 +67,23 @@ pub struct Args {
     /// Oracle: runs of round 0 (maximin Latin hypercube snapped to the oracle's points).
     #[arg(long, default_value_t = 20)]
     initial: usize,
-    /// Oracle: explorations with seeds 0..K (mean ± SD over them).
+    /// Oracle: explorations with seeds S..S+K, S = --first-seed (mean ± SD over them).
     #[arg(long, default_value_t = 10)]
     seeds: u64,
+    /// Oracle: the first seed S (the rules were chosen on S = 100, the figures of
+    /// docs/explore.md are S = 0).
+    #[arg(long, default_value_t = 0)]
+    first_seed: u64,
+    /// Oracle: `full` (each answer the dataset's full-protocol run) or `decided` (each answer
+    /// mimics a `stop = "decided"` run: the periods the rule would analyse, the extra scatter
+    /// of that shorter average, its known error; docs/explore.md).
+    #[arg(long, default_value = "full")]
+    stop: String,
+    /// Oracle: how a batch is picked: `straddle` (P(wrong), the largest over the criteria),
+    /// `sum` (summed over the criteria) or `integrated` (the expected reduction of the summed
+    /// P(wrong) over the candidates).
+    #[arg(long, default_value = "straddle")]
+    acquisition: String,
     /// Oracle: random restarts of each hyper-parameter fit.
     #[arg(long, default_value_t = 1)]
     restarts: usize,
@@ -288,6 +302,21 @@ fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
             args.uncertainty
         ))
     })?;
+    let stop = match args.stop.as_str() {
+        "full" => None,
+        "decided" => Some(oracle::StopModel::decided()),
+        other => {
+            return Err(bad_input(format!(
+                "--stop {other}: expected full or decided"
+            )));
+        }
+    };
+    let acquisition = Acquisition::parse(&args.acquisition).ok_or_else(|| {
+        bad_input(format!(
+            "--acquisition {}: expected straddle, sum or integrated",
+            args.acquisition
+        ))
+    })?;
     if args.seeds == 0 {
         return Err(bad_input(
             "--seeds 0: give at least 1 seed, e.g. --seeds 10",
@@ -309,9 +338,11 @@ fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
         budget: args.budget,
         batch: args.batch,
         initial: args.initial,
-        seeds: (0..args.seeds).collect(),
+        seeds: (args.first_seed..args.first_seed.saturating_add(args.seeds)).collect(),
         restarts: args.restarts,
         uncertainty,
+        stop,
+        acquisition,
     };
     let curve = oracle::learning_curve(&oracle, &options).map_err(|e| match e {
         oracle::OracleError::BadOption(_) => bad_input(e),
@@ -341,12 +372,22 @@ fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
         curve.budget,
         curve.seeds.len()
     );
+    if curve.stop.is_some() {
+        println!(
+            "answers mimic stop = \"decided\" runs; analysed periods per run (mean over the runs \
+             so far): explore | random"
+        );
+    }
     for c in &criteria {
         let n = c.name();
         println!("\n{n}: runs | explore | random | sub-grid (its runs) | uncertain share");
         for r in &curve.rows {
+            let periods = match (&r.explore_periods, &r.random_periods) {
+                (Some(e), Some(q)) => format!(" | {:.1} | {:.1}", e.mean, q.mean),
+                _ => String::new(),
+            };
             println!(
-                "{:>4} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.4} ({}) | {:.3}",
+                "{:>4} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.4} ({}) | {:.3}{periods}",
                 r.runs,
                 r.explore[n].mean,
                 r.explore[n].sd,

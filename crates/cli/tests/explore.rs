@@ -461,3 +461,163 @@ fn the_aspect_ratio_of_rods_is_an_axis_explore_searches() {
         "{stderr}"
     );
 }
+
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_tree(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+fn shipped_slice() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/explore/slice-30hz")
+}
+
+/// The shipped 30 Hz folder with its rounds from `from` on removed (and the plan and points
+/// cut to the runs before round `from`), proposed again by this build.
+fn repropose(dir: &Path, from: usize) -> Vec<granclust_dataset::explore::Round> {
+    use granclust_dataset::explore::{self, Explore};
+    let shipped = explore::read_rounds(&shipped_slice()).unwrap();
+    let keep = shipped[from].runs_before;
+    for r in from..shipped.len() {
+        std::fs::remove_file(explore::round_path(dir, r)).unwrap();
+    }
+    let plan_path = dir.join("plan.json");
+    let mut plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan_path).unwrap()).unwrap();
+    plan["points"].as_array_mut().unwrap().truncate(keep);
+    std::fs::write(&plan_path, serde_json::to_vec_pretty(&plan).unwrap()).unwrap();
+    for i in keep..shipped.last().unwrap().runs_before {
+        std::fs::remove_file(dir.join(format!("points/{i:05}.json"))).unwrap();
+    }
+    let spec = Explore::from_file(&dir.join("explore.toml")).unwrap();
+    let mut out = Vec::new();
+    // Proposing round `from` needs only the runs before it; later rounds need their runs,
+    // which are put back from the shipped folder when asked for.
+    loop {
+        match explore::step(dir, &spec).unwrap() {
+            explore::Next::Proposed(r) => out.push(r),
+            explore::Next::Finished(r) => {
+                out.push(r);
+                return out;
+            }
+            explore::Next::Run(indices) => {
+                for i in indices {
+                    let name = format!("points/{i:05}.json");
+                    std::fs::copy(shipped_slice().join(&name), dir.join(&name)).unwrap();
+                }
+            }
+        }
+    }
+}
+
+/// Every number of `a` within `rel` (relative) of `b`'s, every other value equal.
+fn assert_close(a: &serde_json::Value, b: &serde_json::Value, rel: f64, at: &str) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= rel * x.abs().max(y.abs()) + 1e-15,
+                "{at}: {x} vs {y}"
+            );
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}: lengths");
+            for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                assert_close(p, q, rel, &format!("{at}[{i}]"));
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            assert_eq!(
+                x.keys().collect::<Vec<_>>(),
+                y.keys().collect::<Vec<_>>(),
+                "{at}"
+            );
+            for (k, p) in x {
+                assert_close(p, &y[k], rel, &format!("{at}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+/// The shipped live exploration is what this build proposes from its runs: every round after
+/// round 0 (the same points, to the bit; the fits and uncertain shares to 1e-9, the shipped
+/// rounds being from a build whose likelihood gradient summed in another order) and the map's
+/// predictions at the check points. Its runs are full-protocol runs (no stop decision): the
+/// per-run noise term adds nothing to them.
+#[test]
+fn the_shipped_30hz_exploration_is_proposed_again() {
+    use granclust_dataset::explore::{self, Explore};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("slice");
+    copy_tree(&shipped_slice(), &dir);
+    std::fs::remove_dir_all(dir.join("check")).unwrap();
+    let shipped = explore::read_rounds(&shipped_slice()).unwrap();
+    let again = repropose(&dir, 1);
+    assert_eq!(again.len(), shipped.len() - 1);
+    for (a, s) in again.iter().zip(&shipped[1..]) {
+        assert_eq!(
+            (&a.indices, &a.points, a.runs_before, &a.stopped),
+            (&s.indices, &s.points, s.runs_before, &s.stopped),
+            "round {}",
+            s.round
+        );
+        let (a, s) = (
+            serde_json::to_value(a).unwrap(),
+            serde_json::to_value(s).unwrap(),
+        );
+        assert_close(&a, &s, 1e-9, "round");
+    }
+    let spec = Explore::from_file(&dir.join("explore.toml")).unwrap();
+    let preds = explore::plan_check(&dir, &spec, 6).unwrap();
+    let text = std::fs::read_to_string(shipped_slice().join("check/predictions.json")).unwrap();
+    let want: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_close(
+        &serde_json::to_value(&preds).unwrap(),
+        &want,
+        1e-9,
+        "predictions",
+    );
+}
+
+/// A run's own error (the record's `stop_decision`) enters the map as its noise: the error of a
+/// full run (the spec's seed-to-seed SD) changes nothing, a larger one moves the final fit.
+#[test]
+fn a_decided_runs_own_error_enters_the_surrogate() {
+    use granclust_dataset::explore;
+    let shipped = explore::read_rounds(&shipped_slice()).unwrap();
+    let with_error = |errors: Option<(f64, f64)>| {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("slice");
+        copy_tree(&shipped_slice(), &dir);
+        std::fs::remove_dir_all(dir.join("check")).unwrap();
+        // Run 13 (a caging point near the threshold) gets a stop decision.
+        if let Some((delta_min_error, phi_caged_error)) = errors {
+            let path = dir.join("points/00013.json");
+            let mut point: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            point["record"]["stop_decision"] = serde_json::json!({
+                "periods": 20, "delta_min": point["record"]["delta_min"],
+                "delta_min_error": delta_min_error, "phi_caged": point["record"]["phi_caged"],
+                "phi_caged_error": phi_caged_error, "z": 3.0, "decided": true
+            });
+            std::fs::write(&path, serde_json::to_vec_pretty(&point).unwrap()).unwrap();
+        }
+        let again = repropose(&dir, shipped.len() - 1);
+        again.last().unwrap().proposal.clone().unwrap()
+    };
+    let last = with_error(None);
+    // The shipped spec's noise_sd_ks / noise_sd_caging: a full run's error, no extra noise.
+    assert_eq!(with_error(Some((0.002394, 0.013816))), last);
+    let noisy = with_error(Some((0.002394, 0.05)));
+    assert_eq!(noisy.fits[0], last.fits[0], "KS keeps the full run's noise");
+    assert_ne!(noisy.fits[1], last.fits[1], "caging weighs run 13 less");
+}

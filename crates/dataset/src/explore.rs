@@ -630,6 +630,10 @@ pub fn observations(
                             .filter(|d| d.dynamic)
                             .filter_map(|d| Some((d.column.to_string(), get(d.column)?)))
                             .collect(),
+                        // A decided run's own errors (absent from full-protocol runs, whose
+                        // noise is the fitted term alone).
+                        delta_min_error: stop_error(&file.record, "delta_min_error"),
+                        phi_caged_error: stop_error(&file.record, "phi_caged_error"),
                     }),
                     _ => failed.push(p.index),
                 }
@@ -639,6 +643,16 @@ pub fn observations(
         }
     }
     Ok((obs, failed))
+}
+
+/// A standard error of the record's `stop_decision` (`delta_min_error`, `phi_caged_error`;
+/// [`crate::stop::StopDecision`]), where the run has one.
+fn stop_error(record: &serde_json::Value, key: &str) -> Option<f64> {
+    record
+        .get("stop_decision")?
+        .get(key)?
+        .as_f64()
+        .filter(|v| v.is_finite() && *v > 0.0)
 }
 
 fn write_round(dir: &Path, round: &Round) -> Result<(), SweepError> {
@@ -812,21 +826,30 @@ pub fn final_surrogates(
         .iter()
         .map(|o| explore.domain.to_unit(&o.point))
         .collect();
+    let noise = explore.noise_sd();
     let surrogates = fits
         .fits
         .iter()
         .map(|f| {
-            let y: Vec<f64> = obs
+            let c = f.criterion;
+            let raw: Vec<f64> = obs.iter().map(|o| o.value(c)).collect();
+            let known: Vec<Option<f64>> = obs.iter().map(|o| o.error(c)).collect();
+            // The noise model of the proposals: each run's own error over a full run's.
+            let full_run_sd = explore
+                .criteria
                 .iter()
-                .map(|o| f.criterion.transform(o.value(f.criterion)))
-                .collect();
-            granclust_explore::Gp::condition(&x, &y, f.hyper.clone())
-                .map(|gp| granclust_explore::Surrogate {
-                    criterion: f.criterion,
-                    gp,
-                    uncertainty: explore.spec.explore.uncertainty,
-                })
-                .map_err(|e| SweepError::BadOption(format!("the final map: {e}")))
+                .position(|&k| k == c)
+                .and_then(|k| noise[k]);
+            granclust_explore::Surrogate::condition(
+                c,
+                &x,
+                &raw,
+                &known,
+                full_run_sd,
+                f.hyper.clone(),
+                explore.spec.explore.uncertainty,
+            )
+            .map_err(|e| SweepError::BadOption(format!("the final map: {e}")))
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((surrogates, obs))

@@ -28,6 +28,8 @@ fn bench(c: &mut Bench) {
             delta_min_frame: None,
             phi_caged_frame: None,
             other: Default::default(),
+            delta_min_error: None,
+            phi_caged_error: None,
         })
         .collect();
     let mut group = c.benchmark_group("propose_300_runs_20000_candidates");

@@ -23,6 +23,8 @@ fn main() {
         seeds: vec![0],
         restarts: 1,
         uncertainty: Uncertainty::Latent,
+        stop: None,
+        acquisition: Default::default(),
     };
     let ex = explore_once(&oracle, &options, 0).expect("an exploration");
     let states: Vec<Vec<(bool, f64)>> = ex.surrogates.iter().map(|s| s.states(&unit)).collect();

@@ -22,6 +22,8 @@ fn main() {
             seeds: vec![0],
             restarts: 1,
             uncertainty: Uncertainty::Latent,
+            stop: None,
+            acquisition: Default::default(),
         };
         let ex = explore_once(&oracle, &options, 0).expect("an exploration");
         let s = &ex.surrogates[0];

@@ -213,6 +213,45 @@ pub struct SurrogateOptions {
     pub seed: u64,
     /// Which uncertainty decides P(wrong).
     pub uncertainty: Uncertainty,
+    /// Each training point's own standard error of the raw value, where the run knows it
+    /// (a `stop = "decided"` run's `stop_decision`); empty or all `None`: the fitted noise
+    /// alone at every point.
+    pub known_error: Vec<Option<f64>>,
+}
+
+/// The extra error variance of a run whose own standard error is `known` (raw units), over
+/// the noise of a full-protocol run, whose SD is `full_run_sd` (the seed-to-seed SD the
+/// noise prior is centred on): `max(known² − full_run_sd², 0)`; 0 without a known error.
+///
+/// Why the excess and not the whole known variance: the fitted σn² already stands for the
+/// noise of a full run (seed to seed, its prior centred there), and a decided run's error,
+/// `max(SD60·√(60/k), batch means)`, *includes* that noise; adding it whole would count the
+/// seed-to-seed part twice, and a decided run that went its full 60 periods would weigh less
+/// than a full-protocol run of the same length. With the excess, the k-period run carries
+/// σn² + SD60²·(60/k − 1): the full run's noise plus the scatter of a k-period average over
+/// the 60-period one, which is the model of the oracle's `--stop decided` too.
+pub fn extra_noise_var(known: Option<f64>, full_run_sd: Option<f64>) -> f64 {
+    match known {
+        Some(s) if s.is_finite() => {
+            let r = full_run_sd.unwrap_or(0.0);
+            (s * s - r * r).max(0.0)
+        }
+        _ => 0.0,
+    }
+}
+
+/// The extra error variances of points with `known` errors (see [`extra_noise_var`]);
+/// empty when no point knows its error, so that the GP is exactly the homoscedastic one.
+/// The surrogate's target is the raw value ([`Criterion::transform`] is the identity); a
+/// warped target would need the error carried through the warp's derivative.
+pub fn extra_noise_vars(known: &[Option<f64>], full_run_sd: Option<f64>) -> Vec<f64> {
+    if known.iter().all(Option::is_none) {
+        return Vec::new();
+    }
+    known
+        .iter()
+        .map(|&k| extra_noise_var(k, full_run_sd))
+        .collect()
 }
 
 impl Surrogate {
@@ -230,12 +269,34 @@ impl Surrogate {
             restarts: options.restarts,
             seed: options.seed,
             warm,
+            extra_noise_var: extra_noise_vars(&options.known_error, options.noise_sd),
             ..FitOptions::default()
         };
         Ok(Self {
             criterion,
             gp: Gp::fit(x, &y, &fit)?,
             uncertainty: options.uncertainty,
+        })
+    }
+
+    /// A surrogate with fixed hyper-parameters conditioned on raw values at unit-cube
+    /// points, each with its known error where given (the noise model of [`Surrogate::fit`]:
+    /// the extra variance over a full run of SD `full_run_sd`).
+    pub fn condition(
+        criterion: Criterion,
+        x: &[Vec<f64>],
+        raw: &[f64],
+        known_error: &[Option<f64>],
+        full_run_sd: Option<f64>,
+        hyper: Hyper,
+        uncertainty: Uncertainty,
+    ) -> Result<Self, GpError> {
+        let y: Vec<f64> = raw.iter().map(|&v| criterion.transform(v)).collect();
+        let extra = extra_noise_vars(known_error, full_run_sd);
+        Ok(Self {
+            criterion,
+            gp: Gp::condition_noisy(x, &y, hyper, &extra)?,
+            uncertainty,
         })
     }
 
@@ -287,6 +348,39 @@ pub fn uncertain_share(per_criterion: &[Vec<(bool, f64)>], level: f64) -> f64 {
     count as f64 / m as f64
 }
 
+/// How a batch is scored and picked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Acquisition {
+    /// Pointwise straddle: a candidate's P(wrong), the largest over the criteria. Default.
+    #[default]
+    Straddle,
+    /// Pointwise straddle with the criteria's P(wrong) summed (the expected number of wrong
+    /// states at the candidate) instead of their largest.
+    Sum,
+    /// Integrated: the expected reduction of the summed P(wrong) over the candidate set (every
+    /// criterion) that a run at the candidate would bring, believed as a kriging believer run
+    /// (Bect et al. 2012 in spirit: an integrated, one-step-lookahead misclassification
+    /// criterion instead of the pointwise one).
+    Integrated,
+}
+
+impl Acquisition {
+    /// Parses `straddle`, `sum` or `integrated`.
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "straddle" => Some(Self::Straddle),
+            "sum" => Some(Self::Sum),
+            "integrated" => Some(Self::Integrated),
+            _ => None,
+        }
+    }
+}
+
+/// The most candidates the integrated criterion integrates over and picks from (the most
+/// uncertain ones): its cost grows with their square.
+pub const INTEGRATED_MAX_CANDIDATES: usize = 1500;
+
 /// Candidates closer than this (unit cube, per √dim) to a pick of the same batch are
 /// never picked with it: no batch of near-copies, whatever the noise.
 pub const MIN_BATCH_DISTANCE: f64 = 0.02;
@@ -305,6 +399,12 @@ const SETTLED_P: f64 = 1e-6;
 /// latent posterior at candidate j; `available[j] == false` excludes candidate j (already
 /// run, in the retrospective mode). Returns candidate indices in pick order.
 ///
+/// The noise model is the surrogate's own: `c` and `C` come from its posterior, which
+/// weighs each finished run by σn² plus its known extra variance; a pick is believed to be a
+/// run with the fitted σn² alone, since its own error is known only once it ran, and where
+/// picks lie (P(wrong) large, the mean near the threshold) a `stop = "decided"` run goes its
+/// full length, its error that of a full run (no extra variance).
+///
 /// A first version multiplied each score by `1 − ρ(x, pick)`, the kernel correlation:
 /// where the fit finds an axis irrelevant (φcaged against θ, ℓ ≈ 20 box widths) that
 /// allowed one pick per N in a batch, and it mapped caging worse than no penalty at
@@ -316,6 +416,29 @@ pub fn select_batch(
     available: &[bool],
     batch: usize,
 ) -> Vec<usize> {
+    select_batch_with(
+        Acquisition::Straddle,
+        surrogates,
+        candidates,
+        posts,
+        available,
+        batch,
+    )
+}
+
+/// [`select_batch`] under a chosen [`Acquisition`].
+pub fn select_batch_with(
+    acquisition: Acquisition,
+    surrogates: &[Surrogate],
+    candidates: &[Vec<f64>],
+    posts: &[Vec<Posterior>],
+    available: &[bool],
+    batch: usize,
+) -> Vec<usize> {
+    if acquisition == Acquisition::Integrated {
+        return select_integrated(surrogates, candidates, posts, available, batch);
+    }
+    let sum = acquisition == Acquisition::Sum;
     let m = candidates.len();
     let score_of = |sur: &Surrogate, mean: f64, var: f64| {
         let p = Posterior {
@@ -333,8 +456,13 @@ pub fn select_batch(
                 .collect()
         })
         .collect();
-    let best_score =
-        |score: &Vec<Vec<f64>>, j: usize| score.iter().map(|s| s[j]).fold(0.0, f64::max);
+    let best_score = |score: &Vec<Vec<f64>>, j: usize| {
+        if sum {
+            score.iter().map(|s| s[j]).sum()
+        } else {
+            score.iter().map(|s| s[j]).fold(0.0, f64::max)
+        }
+    };
     let active: Vec<usize> = (0..m)
         .filter(|&j| available[j] && best_score(&score, j) > SETTLED_P)
         .collect();
@@ -401,6 +529,115 @@ pub fn select_batch(
                 let reduction: f64 = c.iter().map(|v| v * v).sum();
                 let p = posts[k][j];
                 score[k][j] = score_of(sur, p.mean, p.sd * p.sd - reduction);
+            }
+        }
+    }
+    picks
+}
+
+/// The integrated batch ([`Acquisition::Integrated`]): over the set S of the (at most
+/// [`INTEGRATED_MAX_CANDIDATES`]) available candidates with the largest P(wrong), each
+/// candidate x scores `Σ_k Σ_{j ∈ S} [P_k(wrong_j) − P_k(wrong_j | a run at x)]`, the run
+/// believed as in [`select_batch`] (the posterior variance at j less `c_jx² / (σ_x² + σn²)`,
+/// the mean kept); the best is picked, S's covariances are conditioned on it (a rank-one
+/// update), and so on. Same distance rule between picks.
+fn select_integrated(
+    surrogates: &[Surrogate],
+    candidates: &[Vec<f64>],
+    posts: &[Vec<Posterior>],
+    available: &[bool],
+    batch: usize,
+) -> Vec<usize> {
+    let m = candidates.len();
+    let p_of = |sur: &Surrogate, mean: f64, var: f64| {
+        let p = Posterior {
+            mean,
+            sd: var.max(0.0).sqrt(),
+        };
+        p_wrong(sur.decision_posterior(p), sur.criterion.threshold())
+    };
+    let score0: Vec<f64> = (0..m)
+        .map(|j| {
+            surrogates
+                .iter()
+                .zip(posts)
+                .map(|(s, ps)| p_of(s, ps[j].mean, ps[j].sd * ps[j].sd))
+                .sum()
+        })
+        .collect();
+    let mut set: Vec<usize> = (0..m)
+        .filter(|&j| available[j] && score0[j] > SETTLED_P)
+        .collect();
+    set.sort_by(|&a, &b| score0[b].total_cmp(&score0[a]).then(a.cmp(&b)));
+    set.truncate(INTEGRATED_MAX_CANDIDATES);
+    set.sort_unstable();
+    if set.is_empty() {
+        return select_batch(surrogates, candidates, posts, available, batch);
+    }
+    let s = set.len();
+    let pts: Vec<&[f64]> = set.iter().map(|&j| candidates[j].as_slice()).collect();
+    // cov[k]: criterion k's posterior covariance over S (s × s, target units²).
+    let mut cov: Vec<Vec<f64>> = surrogates
+        .iter()
+        .map(|sur| {
+            let mut c = vec![0.0; s * s];
+            for (b, p) in pts.iter().enumerate() {
+                let col = sur.gp.posterior_cov(&pts, p);
+                for a in 0..s {
+                    c[a * s + b] = col[a];
+                }
+            }
+            c
+        })
+        .collect();
+    let noise: Vec<f64> = surrogates.iter().map(|s| s.gp.noise_sd().powi(2)).collect();
+    let dim = candidates.first().map_or(1, Vec::len).max(1);
+    let min_d2 = MIN_BATCH_DISTANCE * MIN_BATCH_DISTANCE * dim as f64;
+    let mut excluded = vec![false; s];
+    let mut picks = Vec::with_capacity(batch);
+    for _ in 0..batch {
+        let mut best: Option<(usize, f64)> = None;
+        for x in 0..s {
+            if excluded[x] {
+                continue;
+            }
+            let mut gain = 0.0;
+            for (k, sur) in surrogates.iter().enumerate() {
+                let c = &cov[k];
+                let denom = c[x * s + x].max(0.0) + noise[k];
+                if denom <= 0.0 {
+                    continue;
+                }
+                for j in 0..s {
+                    let cj = c[j * s + x];
+                    let var = c[j * s + j];
+                    let mean = posts[k][set[j]].mean;
+                    gain += p_of(sur, mean, var) - p_of(sur, mean, var - cj * cj / denom);
+                }
+            }
+            if best.is_none_or(|(_, g)| gain > g) {
+                best = Some((x, gain));
+            }
+        }
+        let Some((x, _)) = best else { break };
+        picks.push(set[x]);
+        for (j, e) in excluded.iter_mut().enumerate() {
+            let d2: f64 = pts[j]
+                .iter()
+                .zip(pts[x])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum();
+            if d2 < min_d2 {
+                *e = true;
+            }
+        }
+        for (k, c) in cov.iter_mut().enumerate() {
+            let denom = c[x * s + x].max(0.0) + noise[k];
+            let col: Vec<f64> = (0..s).map(|j| c[j * s + x]).collect();
+            for a in 0..s {
+                for b in 0..s {
+                    c[a * s + b] -= col[a] * col[b] / denom;
+                }
             }
         }
     }

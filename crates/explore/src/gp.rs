@@ -2,7 +2,19 @@
 //! anisotropic Matérn 5/2 kernel and a fitted noise term:
 //!
 //! `k(x, x') = σf² (1 + √5 r + 5r²/3) exp(−√5 r)`, `r² = Σ_d (x_d − x'_d)² / ℓ_d²`,
-//! `y = f(x) + ε`, `ε ~ N(0, σn²)`.
+//! `y_i = f(x_i) + ε_i`, `ε_i ~ N(0, σn² + s_i²)`.
+//!
+//! σn² is the fitted noise term, common to every point; s_i² ≥ 0 is a known extra error
+//! variance of point i (zero unless given: [`FitOptions::extra_noise_var`],
+//! [`Gp::condition_noisy`]). The two add on the diagonal of the kernel matrix, so
+//! that a point with a large known error pulls the posterior less. The caller decides what
+//! s_i² is; the explorer gives a run the part of its own standard error beyond that of a
+//! full-protocol run ([`crate::acquire::extra_noise_var`]), so that σn² keeps meaning
+//! the noise of a full run and a run without a known error (or with the full run's) is
+//! modelled exactly as without this term (the same floating-point operations: no term
+//! at all is added where no extra variance is given). s_i² does not depend on the
+//! hyper-parameters, so the gradient of the marginal likelihood keeps its form (∂K/∂log σn²
+//! = σn² I).
 //!
 //! The targets are standardised (mean 0, SD 1) before the fit; the inputs are the unit
 //! cube of the box ([`crate::domain`]). The hyper-parameters θ = (log ℓ_1..ℓ_D, log σf²,
@@ -48,6 +60,9 @@ pub enum GpError {
     /// The kernel matrix is not positive definite at any start.
     #[error("the kernel matrix is not positive definite for any start of the fit")]
     NotPositiveDefinite,
+    /// The known extra noise variances do not fit the training points.
+    #[error("{0}")]
+    ExtraNoise(String),
 }
 
 /// The hyper-parameters (natural logs).
@@ -110,6 +125,9 @@ pub struct FitOptions {
     /// A previous fit's hyper-parameters to start from (same dimension), if any: then the
     /// only start.
     pub warm: Option<Hyper>,
+    /// Known extra error variance of each training point (target units², on top of the
+    /// fitted σn²); empty: none at any point.
+    pub extra_noise_var: Vec<f64>,
 }
 
 impl Default for FitOptions {
@@ -121,6 +139,7 @@ impl Default for FitOptions {
             max_iter: 80,
             seed: 0,
             warm: None,
+            extra_noise_var: Vec::new(),
         }
     }
 }
@@ -139,6 +158,8 @@ pub struct Gp {
     alpha: Vec<f64>,
     y_mean: f64,
     y_sd: f64,
+    /// Known extra error variance per training point (target units²); empty: none.
+    extra: Vec<f64>,
 }
 
 /// Posterior of the latent f at one point: mean and SD (target units).
@@ -153,6 +174,35 @@ pub struct Posterior {
 fn flatten(x: &[Vec<f64>]) -> (Vec<f64>, usize) {
     let d = x.first().map_or(0, Vec::len);
     (x.iter().flat_map(|p| p.iter().copied()).collect(), d)
+}
+
+/// The noise on the diagonal of point i: σn² (+ its known extra variance s_i², where
+/// given) + the jitter. Without extra variances the sum is the one of the homoscedastic GP.
+fn diagonal_noise(sn2: f64, extra: &[f64], i: usize) -> f64 {
+    match extra.get(i) {
+        Some(&s2) => sn2 + s2 + JITTER,
+        None => sn2 + JITTER,
+    }
+}
+
+/// Checks the extra variances: none, or one finite non-negative value per point.
+fn check_extra(extra: &[f64], n: usize) -> Result<(), GpError> {
+    if extra.is_empty() {
+        return Ok(());
+    }
+    if extra.len() != n {
+        return Err(GpError::ExtraNoise(format!(
+            "{} extra noise variances for {n} training points",
+            extra.len()
+        )));
+    }
+    match extra.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+        Some(i) => Err(GpError::ExtraNoise(format!(
+            "the extra noise variance of point #{i} is {}; give a finite value ≥ 0",
+            extra[i]
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// Matérn 5/2 correlation at scaled distance r: (1 + √5 r + 5r²/3) e^{−√5 r}.
@@ -258,6 +308,8 @@ struct Objective<'a> {
     d: usize,
     /// (centre, SD) of the prior on log σn².
     noise_prior: Option<(f64, f64)>,
+    /// Known extra error variance per point (standardised units); empty: none.
+    extra: &'a [f64],
 }
 
 impl Objective<'_> {
@@ -296,7 +348,7 @@ impl Objective<'_> {
                 k[i * n + j] = v;
                 k[j * n + i] = v;
             }
-            k[i * n + i] += sn2 + JITTER;
+            k[i * n + i] += diagonal_noise(sn2, self.extra, i);
         }
         let mut l = k;
         if !cholesky(&mut l, n) {
@@ -458,10 +510,16 @@ impl Gp {
             return Err(GpError::NotFinite(i));
         }
         let n = y.len();
+        check_extra(&options.extra_noise_var, n)?;
         let y_mean = y.iter().sum::<f64>() / n as f64;
         let var = y.iter().map(|v| (v - y_mean).powi(2)).sum::<f64>() / n as f64;
         let y_sd = if var > 0.0 { var.sqrt() } else { 1.0 };
         let ys: Vec<f64> = y.iter().map(|v| (v - y_mean) / y_sd).collect();
+        let extra_std: Vec<f64> = options
+            .extra_noise_var
+            .iter()
+            .map(|v| v / (y_sd * y_sd))
+            .collect();
         let (xf, d) = flatten(x);
         let noise_prior = options
             .noise_sd
@@ -473,6 +531,7 @@ impl Gp {
             n,
             d,
             noise_prior,
+            extra: &extra_std,
         };
         // A warm start (the previous round's optimum, which a few more runs move little)
         // is refined alone; a cold fit tries the default start and `restarts` random ones.
@@ -507,12 +566,23 @@ impl Gp {
             }
         }
         let (theta, _) = best.ok_or(GpError::NotPositiveDefinite)?;
-        Self::condition(x, y, Hyper::from_vec(&theta))
+        Self::condition_noisy(x, y, Hyper::from_vec(&theta), &options.extra_noise_var)
     }
 
     /// Conditions a GP with fixed hyper-parameters on `(x, y)` (targets standardised
     /// inside, as in [`Gp::fit`]).
     pub fn condition(x: &[Vec<f64>], y: &[f64], hyper: Hyper) -> Result<Self, GpError> {
+        Self::condition_noisy(x, y, hyper, &[])
+    }
+
+    /// [`Gp::condition`] with a known extra error variance per point (target units²,
+    /// added to σn² on the diagonal; empty: none).
+    pub fn condition_noisy(
+        x: &[Vec<f64>],
+        y: &[f64],
+        hyper: Hyper,
+        extra_noise_var: &[f64],
+    ) -> Result<Self, GpError> {
         if x.is_empty() {
             return Err(GpError::Empty);
         }
@@ -520,7 +590,7 @@ impl Gp {
         let y_mean = y.iter().sum::<f64>() / n as f64;
         let var = y.iter().map(|v| (v - y_mean).powi(2)).sum::<f64>() / n as f64;
         let y_sd = if var > 0.0 { var.sqrt() } else { 1.0 };
-        Self::condition_scaled(x, y, hyper, y_mean, y_sd)
+        Self::condition_scaled_noisy(x, y, hyper, y_mean, y_sd, extra_noise_var)
     }
 
     /// Conditions on `(x, y)` with the targets standardised by the given mean and SD.
@@ -531,7 +601,21 @@ impl Gp {
         y_mean: f64,
         y_sd: f64,
     ) -> Result<Self, GpError> {
+        Self::condition_scaled_noisy(x, y, hyper, y_mean, y_sd, &[])
+    }
+
+    /// [`Gp::condition_scaled`] with a known extra error variance per point (target units²).
+    pub fn condition_scaled_noisy(
+        x: &[Vec<f64>],
+        y: &[f64],
+        hyper: Hyper,
+        y_mean: f64,
+        y_sd: f64,
+        extra_noise_var: &[f64],
+    ) -> Result<Self, GpError> {
         let n = y.len();
+        check_extra(extra_noise_var, n)?;
+        let extra_std: Vec<f64> = extra_noise_var.iter().map(|v| v / (y_sd * y_sd)).collect();
         let ys: Vec<f64> = y.iter().map(|v| (v - y_mean) / y_sd).collect();
         let (xf, d) = flatten(x);
         let sn2 = hyper.log_noise_var.exp();
@@ -544,7 +628,7 @@ impl Gp {
                     l[i * n + j] = v;
                     l[j * n + i] = v;
                 }
-                l[i * n + i] += sn2 + JITTER;
+                l[i * n + i] += diagonal_noise(sn2, &extra_std, i);
             }
         }
         if !cholesky(&mut l, n) {
@@ -566,7 +650,13 @@ impl Gp {
             alpha,
             y_mean,
             y_sd,
+            extra: extra_noise_var.to_vec(),
         })
+    }
+
+    /// The known extra error variance of training point i (target units²; 0 where none).
+    pub fn extra_noise_var(&self, i: usize) -> f64 {
+        self.extra.get(i).copied().unwrap_or(0.0)
     }
 
     /// Length-scales ℓ_d (unit cube).
@@ -690,8 +780,7 @@ impl Gp {
 mod tests {
     use super::*;
 
-    #[test]
-    fn gradient_of_the_fit_objective_matches_finite_differences() {
+    fn check_gradient(extra: &[f64]) {
         let x: Vec<f64> = vec![0.1, 0.2, 0.5, 0.9, 0.3, 0.7, 0.8, 0.1, 0.6, 0.4];
         let y = vec![0.3, -1.0, 0.5, 1.2, -0.4];
         let obj = Objective {
@@ -700,6 +789,7 @@ mod tests {
             n: 5,
             d: 2,
             noise_prior: Some((-3.0, 1.0)),
+            extra,
         };
         let theta = vec![-0.7, 0.2, 0.3, -2.5];
         let (_, g) = obj.eval(&theta).unwrap();
@@ -715,6 +805,38 @@ mod tests {
                 g[p]
             );
         }
+    }
+
+    #[test]
+    fn gradient_of_the_fit_objective_matches_finite_differences() {
+        check_gradient(&[]);
+    }
+
+    #[test]
+    fn gradient_with_known_errors_per_point_matches_finite_differences() {
+        // Extra variances of the order of σn² = e^−2.5 ≈ 0.08 and above, one point without.
+        check_gradient(&[0.0, 0.05, 0.4, 0.01, 1.5]);
+    }
+
+    #[test]
+    fn known_errors_change_the_objective_and_zero_errors_do_not() {
+        let x: Vec<f64> = vec![0.1, 0.2, 0.5, 0.9, 0.3, 0.7, 0.8, 0.1, 0.6, 0.4];
+        let y = vec![0.3, -1.0, 0.5, 1.2, -0.4];
+        let obj = |extra| Objective {
+            x: &x,
+            y: &y,
+            n: 5,
+            d: 2,
+            noise_prior: Some((-3.0, 1.0)),
+            extra,
+        };
+        let theta = vec![-0.7, 0.2, 0.3, -2.5];
+        let none = obj(&[]).eval(&theta).unwrap();
+        let zeros = obj(&[0.0; 5]).eval(&theta).unwrap();
+        assert_eq!(none.0.to_bits(), zeros.0.to_bits());
+        assert_eq!(none.1, zeros.1);
+        let some = obj(&[0.0, 0.0, 0.5, 0.0, 0.0]).eval(&theta).unwrap();
+        assert!((some.0 - none.0).abs() > 1e-3);
     }
 
     #[test]

@@ -8,6 +8,14 @@
 //! equals the dataset's. Beside it, at the same run counts: random sampling (a seeded
 //! random order of the points, its prefixes) and the regular sub-grid of the dataset's
 //! axes nearest that count, each with the same surrogate.
+//!
+//! With a [`StopModel`] (`--stop decided`), each answer mimics a `stop = "decided"` run
+//! instead of the dataset's full-protocol one: the run stops at the first check k* where
+//! both δmin and φcaged lie beyond 3·SD60·√(60/k) of their thresholds (judged on the
+//! dataset's 60-period values), and answers the dataset's value plus the extra scatter of a
+//! k*-period average over the 60-period one, `e·SD60·√(60/k* − 1)` with e a seeded standard
+//! normal, with its known error SD60·√(60/k*) for the surrogate. The map is still scored
+//! against the dataset's own (full-protocol) states.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -201,6 +209,161 @@ pub struct CurveOptions {
     pub restarts: usize,
     /// Which uncertainty decides P(wrong).
     pub uncertainty: acquire::Uncertainty,
+    /// Answers mimic `stop = "decided"` runs (None: the dataset's full-protocol values).
+    pub stop: Option<StopModel>,
+    /// How each batch is picked. Default: the pointwise straddle.
+    pub acquisition: acquire::Acquisition,
+}
+
+/// The stopping rule of a `stop = "decided"` run as the oracle mimics it: checks after
+/// `checks` analysed periods, a criterion decided when its value lies beyond
+/// `z`·SD60·√(`full`/k) of its threshold, SD60 being the dataset's seed-to-seed SD; the run
+/// stops at the first check where δmin and φcaged are both decided, else after `full`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StopModel {
+    /// Standard errors each criterion must lie beyond its threshold. The run loop's: 3.
+    pub z: f64,
+    /// Analysed periods at the checks before the last. The run loop's: 10, 20, …, 50.
+    pub checks: Vec<u32>,
+    /// Analysed periods of the full protocol (and the SD's reference). The dataset's: 60.
+    pub full: u32,
+}
+
+impl StopModel {
+    /// The rule of `stop = "decided"` on the shipped protocol (`granclust_dataset::stop`).
+    pub fn decided() -> Self {
+        Self {
+            z: 3.0,
+            checks: vec![10, 20, 30, 40, 50],
+            full: 60,
+        }
+    }
+}
+
+/// The answers an oracle gives: per criterion of the table, the value at each point, its
+/// known standard error (none for full-protocol answers), and the analysed periods of the
+/// run that gave it.
+#[derive(Clone, Debug)]
+pub struct Answers {
+    values: Vec<Vec<f64>>,
+    errors: Vec<Vec<Option<f64>>>,
+    /// Analysed periods of each point's run.
+    pub periods: Vec<u32>,
+}
+
+/// A standard normal draw from one seed (Box–Muller on two splitmix64 uniforms).
+fn standard_normal(seed: u64) -> f64 {
+    let a = splitmix64(seed);
+    let b = splitmix64(a);
+    // Uniforms in (0, 1]: 53 bits, never 0.
+    let u1 = ((a >> 11) as f64 + 1.0) / (1u64 << 53) as f64;
+    let u2 = (b >> 11) as f64 / (1u64 << 53) as f64;
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+/// Mixed into the seeds of the decided answers' scatter.
+const STOP_TAG: u64 = 0x570F_DEC1_DED0_0000;
+
+impl Answers {
+    /// The dataset's own values (its first row per point), with no known error, 60 periods.
+    pub fn full(oracle: &Oracle) -> Self {
+        Self {
+            values: oracle.values.clone(),
+            errors: vec![Vec::new(); oracle.values.len()],
+            periods: vec![60; oracle.points.len()],
+        }
+    }
+
+    /// Answers of decided runs (module doc), the scatter seeded by `seed`.
+    pub fn decided(oracle: &Oracle, model: &StopModel, seed: u64) -> Result<Self, OracleError> {
+        let sd = |c: Criterion| {
+            oracle.noise(c).ok_or_else(|| {
+                OracleError::BadOption(format!(
+                    "--stop decided: the dataset has no replicas to give {}'s seed-to-seed SD;                      give a dataset with replicated points, or leave out --stop",
+                    c.column()
+                ))
+            })
+        };
+        let (sd_ks, sd_caging) = (sd(Criterion::Ks)?, sd(Criterion::Caging)?);
+        let full = f64::from(model.full);
+        let periods: Vec<u32> = (0..oracle.points.len())
+            .map(|i| {
+                let dks =
+                    (oracle.value(Criterion::Ks, i) - Criterion::Ks.definition().threshold).abs();
+                let dc = (oracle.value(Criterion::Caging, i)
+                    - Criterion::Caging.definition().threshold)
+                    .abs();
+                model
+                    .checks
+                    .iter()
+                    .copied()
+                    .find(|&k| {
+                        let f = (full / f64::from(k)).sqrt();
+                        dks > model.z * sd_ks * f && dc > model.z * sd_caging * f
+                    })
+                    .unwrap_or(model.full)
+            })
+            .collect();
+        let mut values = oracle.values.clone();
+        let mut errors = vec![Vec::new(); values.len()];
+        for c in Criterion::all().filter(|c| oracle.has(*c)) {
+            // A criterion without replicas keeps its full-protocol value (no SD to scale).
+            let Some(sd60) = oracle.noise(c) else {
+                continue;
+            };
+            let ci = c.index();
+            errors[ci] = periods
+                .iter()
+                .enumerate()
+                .map(|(i, &k)| {
+                    let ratio = full / f64::from(k);
+                    let e = standard_normal(
+                        STOP_TAG ^ splitmix64(seed) ^ ((i as u64) << 8) ^ ci as u64,
+                    );
+                    values[ci][i] += e * sd60 * (ratio - 1.0).max(0.0).sqrt();
+                    Some(sd60 * ratio.sqrt())
+                })
+                .collect();
+        }
+        Ok(Self {
+            values,
+            errors,
+            periods,
+        })
+    }
+
+    /// The answers for one exploration seed under `options` (its stop model, if any).
+    pub fn for_seed(
+        oracle: &Oracle,
+        options: &CurveOptions,
+        seed: u64,
+    ) -> Result<Self, OracleError> {
+        match &options.stop {
+            None => Ok(Self::full(oracle)),
+            Some(m) => Self::decided(oracle, m, seed),
+        }
+    }
+
+    /// The answered value of `criterion` at point `i`.
+    pub fn value(&self, criterion: Criterion, i: usize) -> f64 {
+        self.values[criterion.index()][i]
+    }
+
+    /// Its known standard error (None for a full-protocol answer).
+    pub fn error(&self, criterion: Criterion, i: usize) -> Option<f64> {
+        self.errors[criterion.index()].get(i).copied().flatten()
+    }
+
+    /// Mean analysed periods of the runs `runs`.
+    pub fn mean_periods(&self, runs: &[usize]) -> f64 {
+        if runs.is_empty() {
+            return f64::NAN;
+        }
+        runs.iter()
+            .map(|&i| f64::from(self.periods[i]))
+            .sum::<f64>()
+            / runs.len() as f64
+    }
 }
 
 /// Mean ± SD over the seeds of one accuracy.
@@ -241,6 +404,13 @@ pub struct CurveRow {
     pub subgrid_runs: usize,
     /// Explore's estimated uncertain share of the domain (P(wrong) > 5 %), mean over seeds.
     pub uncertain_share: MeanSd,
+    /// With a stop model: the mean analysed periods per run of explore's runs so far (mean ±
+    /// SD over the seeds); absent without (every run then has the full protocol's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub explore_periods: Option<MeanSd>,
+    /// Likewise, random sampling's runs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random_periods: Option<MeanSd>,
 }
 
 /// The whole curve.
@@ -262,6 +432,9 @@ pub struct Curve {
     pub noise_sd: HashMap<String, Option<f64>>,
     /// One row per round.
     pub rows: Vec<CurveRow>,
+    /// The stop model the answers mimic (absent: full-protocol answers).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StopModel>,
 }
 
 /// The accuracy of the surrogate maps on the points where `run` is false.
@@ -281,9 +454,11 @@ fn accuracy(oracle: &Oracle, unit: &[Vec<f64>], surrogate: &Surrogate, run: &[bo
     right as f64 / test.len() as f64
 }
 
-/// Fits one surrogate per criterion to the points in `runs`.
+/// Fits one surrogate per criterion to the points in `runs`, answered by `answers`.
+#[allow(clippy::too_many_arguments)]
 pub fn fit_on(
     oracle: &Oracle,
+    answers: &Answers,
     unit: &[Vec<f64>],
     runs: &[usize],
     criteria: &[Criterion],
@@ -297,12 +472,13 @@ pub fn fit_on(
         .iter()
         .enumerate()
         .map(|(k, &c)| {
-            let y: Vec<f64> = runs.iter().map(|&i| oracle.value(c, i)).collect();
+            let y: Vec<f64> = runs.iter().map(|&i| answers.value(c, i)).collect();
             let options = SurrogateOptions {
                 noise_sd: oracle.noise(c),
                 restarts,
                 seed: splitmix64(seed ^ k as u64),
                 uncertainty,
+                known_error: runs.iter().map(|&i| answers.error(c, i)).collect(),
             };
             Surrogate::fit(c, &x, &y, &options, warm.get(k).cloned().flatten())
                 .map_err(OracleError::from)
@@ -344,6 +520,7 @@ pub fn explore_once(
     seed: u64,
 ) -> Result<Exploration, OracleError> {
     let unit = oracle.unit_points();
+    let answers = Answers::for_seed(oracle, options, seed)?;
     let dim = oracle.domain.dim();
     let mut run = vec![false; unit.len()];
     let design = design::maximin_lhs(options.initial, dim, seed);
@@ -351,14 +528,21 @@ pub fn explore_once(
     let mut out = Vec::new();
     let mut last = Vec::new();
     let mut warm: Vec<Option<Hyper>> = vec![None; options.criteria.len()];
+    let mut periods = Vec::new();
     let sched = schedule(options.initial, options.batch, options.budget);
     for (round, &target) in sched.iter().enumerate() {
         if round > 0 {
             // The last round's surrogates were fitted to every run so far.
             let posts: Vec<_> = last.iter().map(|s: &Surrogate| s.predict(&unit)).collect();
             let available: Vec<bool> = run.iter().map(|r| !r).collect();
-            let picks =
-                acquire::select_batch(&last, &unit, &posts, &available, target - runs.len());
+            let picks = acquire::select_batch_with(
+                options.acquisition,
+                &last,
+                &unit,
+                &posts,
+                &available,
+                target - runs.len(),
+            );
             for p in picks {
                 run[p] = true;
                 runs.push(p);
@@ -366,6 +550,7 @@ pub fn explore_once(
         }
         let surrogates = fit_on(
             oracle,
+            &answers,
             &unit,
             &runs,
             &options.criteria,
@@ -385,12 +570,14 @@ pub fn explore_once(
         let per: Vec<_> = surrogates.iter().map(|s| s.states(&unit)).collect();
         let share = acquire::uncertain_share(&per, acquire::UNCERTAIN_P);
         out.push((runs.len(), acc, share));
+        periods.push(answers.mean_periods(&runs));
         last = surrogates;
     }
     Ok(Exploration {
         rounds: out,
         runs,
         surrogates: last,
+        periods,
     })
 }
 
@@ -403,6 +590,8 @@ pub struct Exploration {
     pub runs: Vec<usize>,
     /// The last round's surrogates (fitted to every run).
     pub surrogates: Vec<Surrogate>,
+    /// Per round: the mean analysed periods of the runs so far (60 for full-protocol answers).
+    pub periods: Vec<f64>,
 }
 
 /// The regular sub-grid of the oracle's axes with a point count nearest `target`
@@ -493,13 +682,17 @@ pub fn learning_curve(oracle: &Oracle, options: &CurveOptions) -> Result<Curve, 
     let mut ex = vec![vec![Vec::new(); nc]; sched.len()];
     let mut ra = vec![vec![Vec::new(); nc]; sched.len()];
     let mut share = vec![Vec::new(); sched.len()];
+    let mut ex_periods = vec![Vec::new(); sched.len()];
+    let mut ra_periods = vec![Vec::new(); sched.len()];
     for &seed in &options.seeds {
-        let rounds = explore_once(oracle, options, seed)?.rounds;
-        for (r, (_, acc, s)) in rounds.iter().enumerate() {
+        let answers = Answers::for_seed(oracle, options, seed)?;
+        let exploration = explore_once(oracle, options, seed)?;
+        for (r, (_, acc, s)) in exploration.rounds.iter().enumerate() {
             for k in 0..nc {
                 ex[r][k].push(acc[k]);
             }
             share[r].push(*s);
+            ex_periods[r].push(exploration.periods[r]);
         }
         // Random sampling: prefixes of one seeded random order.
         let mut order: Vec<usize> = (0..unit.len()).collect();
@@ -514,6 +707,7 @@ pub fn learning_curve(oracle: &Oracle, options: &CurveOptions) -> Result<Curve, 
             runs.iter().for_each(|&i| run[i] = true);
             let sur = fit_on(
                 oracle,
+                &answers,
                 &unit,
                 runs,
                 &options.criteria,
@@ -525,8 +719,11 @@ pub fn learning_curve(oracle: &Oracle, options: &CurveOptions) -> Result<Curve, 
             for k in 0..nc {
                 ra[r][k].push(accuracy(oracle, &unit, &sur[k], &run));
             }
+            ra_periods[r].push(answers.mean_periods(runs));
         }
     }
+    // The sub-grid is one design: answered as the first seed's runs.
+    let grid_answers = Answers::for_seed(oracle, options, options.seeds[0])?;
     let mut rows = Vec::new();
     for (r, &b) in sched.iter().enumerate() {
         let grid = subgrid(oracle, b);
@@ -537,6 +734,7 @@ pub fn learning_curve(oracle: &Oracle, options: &CurveOptions) -> Result<Curve, 
         let sur = if grid.len() >= 2 {
             Some(fit_on(
                 oracle,
+                &grid_answers,
                 &unit,
                 &grid,
                 &options.criteria,
@@ -564,6 +762,8 @@ pub fn learning_curve(oracle: &Oracle, options: &CurveOptions) -> Result<Curve, 
                 .collect(),
             subgrid_runs: grid.len(),
             uncertain_share: mean_sd(&share[r]),
+            explore_periods: options.stop.as_ref().map(|_| mean_sd(&ex_periods[r])),
+            random_periods: options.stop.as_ref().map(|_| mean_sd(&ra_periods[r])),
         });
     }
     Ok(Curve {
@@ -579,6 +779,7 @@ pub fn learning_curve(oracle: &Oracle, options: &CurveOptions) -> Result<Curve, 
             .map(|&c| (c.name().to_string(), oracle.noise(c)))
             .collect(),
         rows,
+        stop: options.stop.clone(),
     })
 }
 

@@ -31,6 +31,13 @@ pub struct Observation {
     /// `immobile_layers`, `transport_ratio`); absent from runs without them.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub other: std::collections::BTreeMap<String, f64>,
+    /// The run's own standard error of δmin, where it knows one (a `stop = "decided"` run's
+    /// `stop_decision.delta_min_error`); absent from full-protocol runs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_min_error: Option<f64>,
+    /// Its standard error of φcaged (`stop_decision.phi_caged_error`), likewise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi_caged_error: Option<f64>,
 }
 
 impl Observation {
@@ -42,6 +49,16 @@ impl Observation {
             "delta_min_frame" => self.delta_min_frame.unwrap_or(f64::NAN),
             "phi_caged_frame" => self.phi_caged_frame.unwrap_or(f64::NAN),
             column => self.other.get(column).copied().unwrap_or(f64::NAN),
+        }
+    }
+
+    /// The run's own standard error of `criterion`'s raw value, where it knows one (δmin and
+    /// φcaged of a decided run; the stopping rule estimates no other).
+    pub fn error(&self, criterion: Criterion) -> Option<f64> {
+        match criterion.definition().column {
+            "delta_min" => self.delta_min_error,
+            "phi_caged" => self.phi_caged_error,
+            _ => None,
         }
     }
 }
@@ -123,6 +140,7 @@ pub fn fit(
                 restarts: options.restarts,
                 seed: splitmix64(options.seed ^ k as u64),
                 uncertainty: options.uncertainty,
+                known_error: runs.iter().map(|o| o.error(c)).collect(),
             };
             Surrogate::fit(c, &x, &y, &so, warm.get(k).cloned().flatten())
         })

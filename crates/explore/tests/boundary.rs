@@ -23,6 +23,8 @@ fn observe(p: &[f64]) -> Observation {
         delta_min_frame: None,
         phi_caged_frame: None,
         other: Default::default(),
+        delta_min_error: None,
+        phi_caged_error: None,
     }
 }
 

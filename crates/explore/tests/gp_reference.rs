@@ -57,3 +57,35 @@ fn fitted_noise_follows_the_scatter_of_replicated_points() {
     let noise = gp.noise_sd();
     assert!((0.06..0.2).contains(&noise), "noise SD {noise}");
 }
+
+#[test]
+fn a_point_with_a_large_known_error_is_followed_less_than_one_with_a_small_error() {
+    // Five points on a flat line at 0 and one outlier at x = 0.5 with target 1: the posterior
+    // mean there is pulled towards 1 by as much as the outlier's noise allows.
+    let x: Vec<Vec<f64>> = [0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 1.0]
+        .iter()
+        .map(|&u| vec![u])
+        .collect();
+    let y = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    let at = |extra: &[f64]| {
+        let gp = Gp::condition_noisy(&x, &y, hyper(), extra).unwrap();
+        gp.predict(&[vec![0.5]])[0]
+    };
+    let plain = at(&[]);
+    let small = at(&[0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0]);
+    let large = at(&[0.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0]);
+    // No extra error, and a zero one, are the homoscedastic GP to the bit.
+    let zero = at(&[0.0; 7]);
+    assert_eq!(plain.mean.to_bits(), zero.mean.to_bits());
+    assert_eq!(plain.sd.to_bits(), zero.sd.to_bits());
+    assert!(
+        large.mean < small.mean - 0.1,
+        "mean at the outlier: large error {} vs small {}",
+        large.mean,
+        small.mean
+    );
+    assert!(large.sd > small.sd, "{} vs {}", large.sd, small.sd);
+    // A wrong-length or negative error list is refused.
+    assert!(Gp::condition_noisy(&x, &y, hyper(), &[0.0; 3]).is_err());
+    assert!(Gp::condition_noisy(&x, &y, hyper(), &[0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]).is_err());
+}

@@ -21,6 +21,8 @@ fn adaptive_ks_map_beats_random_sampling_at_60_runs_on_the_shipped_dataset() {
             seeds: vec![0, 1],
             restarts: 1,
             uncertainty: Uncertainty::Latent,
+            stop: None,
+            acquisition: Default::default(),
         },
     )
     .unwrap();
@@ -77,6 +79,8 @@ fn a_scattered_dataset_with_a_dynamic_criterion_is_an_oracle_without_a_sub_grid(
             seeds: vec![0],
             restarts: 1,
             uncertainty: Uncertainty::Latent,
+            stop: None,
+            acquisition: Default::default(),
         },
     )
     .unwrap();
@@ -85,4 +89,114 @@ fn a_scattered_dataset_with_a_dynamic_criterion_is_an_oracle_without_a_sub_grid(
     assert!(last.explore["transport"].mean > 0.5);
     assert!(last.subgrid["transport"].mean.is_nan() && last.subgrid_runs < 2);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn decided_answers_stop_where_the_rule_would_and_scatter_by_the_shorter_average() {
+    use granclust_explore::oracle::{Answers, StopModel};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/vipgran-693.csv");
+    let oracle = Oracle::from_csv(std::path::Path::new(path)).unwrap();
+    let model = StopModel::decided();
+    let a = Answers::decided(&oracle, &model, 7).unwrap();
+    let (sd_ks, sd_c) = (
+        oracle.noise(Criterion::Ks).unwrap(),
+        oracle.noise(Criterion::Caging).unwrap(),
+    );
+    let mut early = 0;
+    for i in 0..oracle.points.len() {
+        let k = a.periods[i];
+        let (dks, dc) = (
+            oracle.value(Criterion::Ks, i).abs(),
+            (oracle.value(Criterion::Caging, i) - 0.05).abs(),
+        );
+        let decided_at = |k: u32| {
+            let f = (60.0 / f64::from(k)).sqrt();
+            dks > 3.0 * sd_ks * f && dc > 3.0 * sd_c * f
+        };
+        // The first check where both are decided, 60 where none is.
+        assert!([10, 20, 30, 40, 50, 60].contains(&k));
+        assert!(k == 60 || decided_at(k), "point {i}: k = {k}");
+        assert!(
+            [10, 20, 30, 40, 50]
+                .iter()
+                .filter(|&&j| j < k)
+                .all(|&j| !decided_at(j))
+        );
+        for (c, sd) in [(Criterion::Ks, sd_ks), (Criterion::Caging, sd_c)] {
+            let err = a.error(c, i).unwrap();
+            assert!((err - sd * (60.0 / f64::from(k)).sqrt()).abs() < 1e-15);
+            if k == 60 {
+                assert_eq!(
+                    a.value(c, i),
+                    oracle.value(c, i),
+                    "a full run answers its own value"
+                );
+            }
+        }
+        early += usize::from(k < 60);
+    }
+    // Most of the dataset is deep in a state: the rule stops most runs early.
+    assert!(early > oracle.points.len() / 2, "{early} early stops");
+    // The scatter: standardised by its SD, mean ≈ 0 and SD ≈ 1 over the early runs.
+    let z: Vec<f64> = (0..oracle.points.len())
+        .filter(|&i| a.periods[i] < 60)
+        .map(|i| {
+            let k = f64::from(a.periods[i]);
+            (a.value(Criterion::Caging, i) - oracle.value(Criterion::Caging, i))
+                / (sd_c * (60.0 / k - 1.0).sqrt())
+        })
+        .collect();
+    let m = z.iter().sum::<f64>() / z.len() as f64;
+    let v = z.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (z.len() - 1) as f64;
+    assert!(
+        m.abs() < 0.15 && (v.sqrt() - 1.0).abs() < 0.15,
+        "mean {m}, SD {}",
+        v.sqrt()
+    );
+    // Seeded: the same seed gives the same answers, another seed others.
+    let again = Answers::decided(&oracle, &model, 7).unwrap();
+    let other = Answers::decided(&oracle, &model, 8).unwrap();
+    let i = (0..oracle.points.len())
+        .find(|&i| a.periods[i] < 60)
+        .unwrap();
+    assert_eq!(
+        a.value(Criterion::Caging, i).to_bits(),
+        again.value(Criterion::Caging, i).to_bits()
+    );
+    assert_ne!(
+        a.value(Criterion::Caging, i),
+        other.value(Criterion::Caging, i)
+    );
+}
+
+#[test]
+fn every_acquisition_runs_each_point_once_and_maps_ks() {
+    use granclust_explore::acquire::Acquisition;
+    use granclust_explore::oracle::explore_once;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/vipgran-693.csv");
+    let oracle = Oracle::from_csv(std::path::Path::new(path)).unwrap();
+    for acquisition in [
+        Acquisition::Straddle,
+        Acquisition::Sum,
+        Acquisition::Integrated,
+    ] {
+        let options = CurveOptions {
+            criteria: vec![Criterion::Ks, Criterion::Caging],
+            budget: 50,
+            batch: 10,
+            initial: 20,
+            seeds: vec![3],
+            restarts: 1,
+            uncertainty: Uncertainty::Latent,
+            stop: None,
+            acquisition,
+        };
+        let ex = explore_once(&oracle, &options, 3).unwrap();
+        let mut runs = ex.runs.clone();
+        runs.sort_unstable();
+        runs.dedup();
+        assert_eq!(runs.len(), 50, "{acquisition:?}: every run a new point");
+        let (_, acc, _) = ex.rounds.last().unwrap();
+        assert!(acc[0] > 0.98, "{acquisition:?}: KS accuracy {}", acc[0]);
+    }
 }
