@@ -354,6 +354,9 @@ fn run_oracle(path: &Path, args: &Args) -> anyhow::Result<ExitCode> {
     value["wall_seconds"] = serde_json::json!(wall);
     value["uncertainty"] = serde_json::json!(args.uncertainty);
     value["restarts"] = serde_json::json!(args.restarts);
+    if acquisition != Acquisition::Straddle {
+        value["acquisition"] = serde_json::json!(args.acquisition);
+    }
     if let Some(out) = &args.out {
         let bytes = serde_json::to_vec_pretty(&value)?;
         granclust_cell::atomic::write(out, &bytes, true).map_err(|e| sweep_error(e.into()))?;

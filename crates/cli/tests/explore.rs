@@ -301,6 +301,39 @@ fn the_oracle_prints_a_learning_curve_beside_random_and_sub_grid_sampling() {
         .output()
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
+    for (flag, value) in [("--stop", "sometimes"), ("--acquisition", "best")] {
+        let bad = granclust()
+            .args(["explore", "--oracle", shipped, flag, value])
+            .output()
+            .unwrap();
+        assert_eq!(bad.status.code(), Some(2), "{flag} {value}");
+        assert!(String::from_utf8_lossy(&bad.stderr).contains(flag));
+    }
+}
+
+#[test]
+fn the_oracle_answers_as_decided_runs_and_reports_their_periods() {
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/vipgran-693.csv");
+    let out = granclust()
+        .args(["explore", "--oracle", shipped, "--criterion", "caging"])
+        .args(["--budget", "30", "--batch", "10", "--seeds", "2"])
+        .args(["--first-seed", "100", "--stop", "decided", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["seeds"], serde_json::json!([100, 101]));
+    assert_eq!(v["stop"]["z"], 3.0);
+    for r in v["rows"].as_array().unwrap() {
+        for s in ["explore_periods", "random_periods"] {
+            let p = r[s]["mean"].as_f64().unwrap();
+            assert!((10.0..=60.0).contains(&p), "{s}: {p}");
+        }
+    }
 }
 
 #[test]
