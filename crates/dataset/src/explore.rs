@@ -646,10 +646,14 @@ pub fn observations(
 }
 
 /// A standard error of the record's `stop_decision` (`delta_min_error`, `phi_caged_error`;
-/// [`crate::stop::StopDecision`]), where the run has one.
+/// [`crate::stop::StopDecision`]), where the run has one — not for a run that fell back to the
+/// grid's window (`full_window`), whose criteria are the full protocol's.
 fn stop_error(record: &serde_json::Value, key: &str) -> Option<f64> {
-    record
-        .get("stop_decision")?
+    let decision = record.get("stop_decision")?;
+    if decision.get("full_window").and_then(|v| v.as_bool()) == Some(true) {
+        return None;
+    }
+    decision
         .get(key)?
         .as_f64()
         .filter(|v| v.is_finite() && *v > 0.0)
