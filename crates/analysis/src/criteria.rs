@@ -362,20 +362,7 @@ impl PeriodSums {
     fn close(&self, slices: usize, alpha: f64) -> PeriodCriteria {
         let phases = self.seen.len();
         let angle = |p: usize| TAU * p as f64 / phases as f64;
-        // The first minimum over the phases seen (NaN margins skipped).
-        let delta_min = self
-            .seen
-            .iter()
-            .enumerate()
-            .filter(|(_, seen)| **seen)
-            .map(|(p, _)| {
-                (
-                    p,
-                    ks_delta(&self.profile[p * slices..(p + 1) * slices], alpha).delta,
-                )
-            })
-            .filter(|(_, d)| d.is_finite())
-            .reduce(|best, x| if x.1 < best.1 { x } else { best });
+        let delta_min = min_margin(&self.profile, &self.seen, slices, alpha);
         let (caged_mean, caged_max) = if self.caged.is_empty() {
             (None, None)
         } else {
@@ -396,6 +383,29 @@ impl PeriodSums {
             caged_max_phase: caged_max.map(|(p, _)| angle(p)),
         }
     }
+}
+
+/// The first minimum over the phases seen of the KS margin δ of a phase-resolved profile
+/// (`profile`: `seen.len() × slices`, row-major; NaN margins, from a phase without material,
+/// skipped): `(phase, δ)`, or `None` when no phase seen has a finite margin. One period's δmin
+/// (the accumulator's per-period series; the transient test of `stop = "decided"`).
+pub fn min_margin(
+    profile: &[f64],
+    seen: &[bool],
+    slices: usize,
+    alpha: f64,
+) -> Option<(usize, f64)> {
+    seen.iter()
+        .enumerate()
+        .filter(|(_, seen)| **seen)
+        .map(|(p, _)| {
+            (
+                p,
+                ks_delta(&profile[p * slices..(p + 1) * slices], alpha).delta,
+            )
+        })
+        .filter(|(_, d)| d.is_finite())
+        .reduce(|best, x| if x.1 < best.1 { x } else { best })
 }
 
 impl CriteriaAccumulator {

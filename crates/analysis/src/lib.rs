@@ -35,7 +35,7 @@ mod voronoi;
 pub use caging::{caged_fraction, is_caged, local_packing_fractions, sphere_volume};
 pub use criteria::{
     Criteria, CriteriaAccumulator, CriteriaConfig, FrameWise, MAX_PHASES, MAX_SLICES, PREFIX_EVERY,
-    PeriodCriteria, PrefixCriteria, State, frame_wise,
+    PeriodCriteria, PrefixCriteria, State, frame_wise, min_margin,
 };
 pub use dynamics::{Dynamics, DynamicsAccumulator, DynamicsConfig, Motion, PeriodDynamics};
 pub use error::AnalysisError;
@@ -43,7 +43,7 @@ pub use frame::{Frame, Walls, frame_slot};
 pub use ks::{
     KsResult, histogram_counts, kolmogorov_critical_value, kolmogorov_survival, ks_delta,
 };
-pub use profile::{packing_profile, sphere_slab_volume};
+pub use profile::{add_packing_profile, packing_profile, sphere_slab_volume};
 pub use trajectory::{FrameRefusal, Placed, Trajectory, TrajectoryCriteria};
 pub use voronoi::{
     VOLUME_SUM_TOLERANCE, caged_fraction_prefiltered, volume_sum_error, voronoi_volumes,

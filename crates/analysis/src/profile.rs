@@ -48,7 +48,7 @@ pub fn packing_profile(frame: &Frame, lo: f64, hi: f64, k: usize) -> Vec<f64> {
 
 /// Adds `weight ×` the packing-fraction profile of `frame` over `[lo, hi]` into `out`
 /// (`out.len()` slices). The cost is O(N · slices per bead): ~µs per thousand beads.
-pub(crate) fn add_packing_profile(frame: &Frame, lo: f64, hi: f64, out: &mut [f64], weight: f64) {
+pub fn add_packing_profile(frame: &Frame, lo: f64, hi: f64, out: &mut [f64], weight: f64) {
     let k = out.len();
     if k == 0 || hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return;

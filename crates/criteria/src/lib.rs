@@ -213,6 +213,16 @@ pub const TRANSPORT: Definition = Definition {
 /// Every criterion, in report order.
 pub const ALL: [Definition; 6] = [KS, KS_FRAME, CAGING, CAGING_FRAME, IMMOBILE, TRANSPORT];
 
+/// When a `stop = "decided"` run calls its static criteria decided: the run loop's rule
+/// (`granclust_dataset::stop`) and the explore oracle's model of it
+/// (`granclust_explore::oracle::StopModel`) both read these.
+pub mod stop {
+    /// Analysed periods between two checks (and periods per block of the transient test).
+    pub const CHECK_EVERY: u32 = 10;
+    /// Standard errors beyond its threshold that decide a criterion.
+    pub const Z: f64 = 3.0;
+}
+
 /// The criteria of the dynamics, in report order.
 pub fn dynamic() -> impl Iterator<Item = &'static Definition> {
     ALL.iter().filter(|d| d.dynamic)

@@ -29,16 +29,19 @@
 //! A decided run follows the trajectory of the full run of the same seed (the analysis
 //! never feeds back into the engine), so the rule can be checked against full runs.
 
-use granclust_analysis::{CriteriaConfig, Frame, PeriodCriteria, ks_delta, packing_profile};
+use granclust_analysis::{CriteriaConfig, Frame, PeriodCriteria, add_packing_profile, min_margin};
 
 /// Periods between two checks (of the transient and of the analysis).
-pub const STOP_EVERY: u32 = 10;
+pub const STOP_EVERY: u32 = granclust_criteria::stop::CHECK_EVERY;
 /// Standard errors beyond its threshold that decide a criterion.
-pub const STOP_Z: f64 = 3.0;
+pub const STOP_Z: f64 = granclust_criteria::stop::Z;
 /// Seed-to-seed SD of δmin and φcaged at 60 analysed periods, on the shipped dataset's 27
-/// replica points × 3 seeds (data/README.md, "Two estimators per criterion"; the explore
-/// specs' noise priors).
-pub const STOP_NOISE: (f64, f64) = (0.002394, 0.013816);
+/// replica points × 3 seeds: the explore specs' noise priors
+/// ([`crate::explore::SHIPPED_NOISE_DELTA_MIN`], [`crate::explore::SHIPPED_NOISE_PHI_CAGED`]).
+pub const STOP_NOISE: (f64, f64) = (
+    crate::explore::SHIPPED_NOISE_DELTA_MIN,
+    crate::explore::SHIPPED_NOISE_PHI_CAGED,
+);
 /// The shortest transient the rule allows (periods).
 pub const MIN_TRANSIENT: u32 = 20;
 /// |Welch t| between the last two blocks of per-period δmin below which the transient ends.
@@ -195,27 +198,17 @@ impl TransientWatch {
     /// Adds the frame at `phase` of the current period.
     pub fn add_frame(&mut self, phase: usize, frame: &Frame) {
         let w = frame.walls;
-        let row = packing_profile(frame, w.x_lo, w.x_hi, self.slices);
-        for (s, v) in self.profile[phase * self.slices..(phase + 1) * self.slices]
-            .iter_mut()
-            .zip(row)
-        {
-            *s += v;
-        }
+        let row = &mut self.profile[phase * self.slices..(phase + 1) * self.slices];
+        add_packing_profile(frame, w.x_lo, w.x_hi, row, 1.0);
         self.seen[phase] = true;
     }
 
     /// Closes the current period; returns the transient's end when it ends here.
     pub fn close_period(&mut self) -> Option<TransientEnd> {
-        let k = self.slices;
-        let d = self
-            .seen
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| **s)
-            .map(|(p, _)| ks_delta(&self.profile[p * k..(p + 1) * k], self.alpha).delta)
-            .filter(|d| d.is_finite())
-            .fold(f64::NAN, f64::min);
+        // The period's own δmin, as the accumulator's per-period series has it (NaN: no phase
+        // with material, which the test then never calls stationary).
+        let d = min_margin(&self.profile, &self.seen, self.slices, self.alpha)
+            .map_or(f64::NAN, |(_, d)| d);
         self.delta_min.push(d);
         self.profile.fill(0.0);
         self.seen.fill(false);

@@ -426,6 +426,16 @@ pub fn select_batch(
     )
 }
 
+/// P(wrong) of `sur`'s decision at a latent posterior of `mean` and variance `var` (a variance
+/// reduced below 0 by conditioning counts as 0).
+fn p_wrong_at(sur: &Surrogate, mean: f64, var: f64) -> f64 {
+    let p = Posterior {
+        mean,
+        sd: var.max(0.0).sqrt(),
+    };
+    p_wrong(sur.decision_posterior(p), sur.criterion.threshold())
+}
+
 /// [`select_batch`] under a chosen [`Acquisition`].
 pub fn select_batch_with(
     acquisition: Acquisition,
@@ -440,13 +450,7 @@ pub fn select_batch_with(
     }
     let sum = acquisition == Acquisition::Sum;
     let m = candidates.len();
-    let score_of = |sur: &Surrogate, mean: f64, var: f64| {
-        let p = Posterior {
-            mean,
-            sd: var.max(0.0).sqrt(),
-        };
-        p_wrong(sur.decision_posterior(p), sur.criterion.threshold())
-    };
+    let score_of = p_wrong_at;
     let mut score: Vec<Vec<f64>> = surrogates
         .iter()
         .zip(posts)
@@ -549,13 +553,7 @@ fn select_integrated(
     batch: usize,
 ) -> Vec<usize> {
     let m = candidates.len();
-    let p_of = |sur: &Surrogate, mean: f64, var: f64| {
-        let p = Posterior {
-            mean,
-            sd: var.max(0.0).sqrt(),
-        };
-        p_wrong(sur.decision_posterior(p), sur.criterion.threshold())
-    };
+    let p_of = p_wrong_at;
     let score0: Vec<f64> = (0..m)
         .map(|j| {
             surrogates

@@ -230,12 +230,15 @@ pub struct StopModel {
 }
 
 impl StopModel {
-    /// The rule of `stop = "decided"` on the shipped protocol (`granclust_dataset::stop`).
+    /// The rule of `stop = "decided"` on the shipped protocol (`granclust_dataset::stop`:
+    /// `granclust_criteria::stop`'s checks and z, the dataset's 60 analysed periods).
     pub fn decided() -> Self {
+        use granclust_criteria::stop::{CHECK_EVERY, Z};
+        let full = 60;
         Self {
-            z: 3.0,
-            checks: vec![10, 20, 30, 40, 50],
-            full: 60,
+            z: Z,
+            checks: (CHECK_EVERY..full).step_by(CHECK_EVERY as usize).collect(),
+            full,
         }
     }
 }
