@@ -1,9 +1,10 @@
 //! Neighbour search: a uniform cell grid builds (pairs found in parallel from a half
-//! stencil) a full Verlet list (every pair (i, j) with |ri − rj| < 2R + skin appears in the
-//! lists of both i and j, sorted by j). Each pair is also listed once (`VerletList::pairs`)
-//! with its tangential history, which is carried across rebuilds. The engine rebuilds the
-//! list when the two largest displacements since the last build add up to more than the
-//! skin, so no pair closer than 2R is ever missing.
+//! stencil) a full Verlet list (every pair (i, j) with |ri − rj| < 2R + s_i + s_j appears in
+//! the lists of both i and j, sorted by j, where s_i is bead i's own skin). Each pair is also
+//! listed once (`VerletList::pairs`) with its tangential history, which is carried across
+//! rebuilds. The engine rebuilds the list when some bead has moved more than its own skin
+//! since the last build, so no pair closer than 2R is ever missing: a pair outside the list
+//! was farther than 2R + s_i + s_j and has come closer by at most d_i + d_j ≤ s_i + s_j.
 
 use rayon::prelude::*;
 
@@ -130,6 +131,24 @@ impl CellGrid {
         }
     }
 
+    /// Calls `f(run)` for each run of binned beads in the cells whose bounds come within
+    /// `reach` (m) of the cell of point `p` along each axis (the 27 cells around it when
+    /// `reach` is no more than a cell): a bead within `reach` of `p` is in one of them.
+    #[inline(always)]
+    pub fn for_each_run_within(&self, p: [f64; 3], reach: f64, mut f: impl FnMut(&[u32])) {
+        let c = self.cell_of(p);
+        let m: [usize; 3] = std::array::from_fn(|a| {
+            ((reach * self.inv_h[a]).ceil() as usize).clamp(1, self.dims[a])
+        });
+        let lo = |a: usize| c[a].saturating_sub(m[a]);
+        let hi = |a: usize| (c[a] + m[a]).min(self.dims[a] - 1);
+        for cz in lo(2)..=hi(2) {
+            for cy in lo(1)..=hi(1) {
+                f(self.run(cy, cz, lo(0), hi(0)));
+            }
+        }
+    }
+
     /// Calls `f(run, own)` for each run of binned beads in the forward half of the 27
     /// cells around point `p`, the cells (dx, dy, dz) after (0, 0, 0) in the order z, y, x,
     /// and the cell of `p` itself (`own` true for that run): two cells of the grid are
@@ -174,7 +193,8 @@ pub struct VerletList {
     pub jid: Vec<u32>,
     /// The id of each row's bead at the build.
     pub owner: Vec<u32>,
-    /// Cutoff 2R + skin used at the last build (m).
+    /// Cutoff 2R + 2·base of the last build (m): the cutoff of a pair of two beads whose
+    /// skin is the base skin (the grid's cells are no smaller).
     pub cutoff: f64,
     /// First entry of row i whose neighbour has a higher id (the entries in which bead
     /// i is body a of the pair).
@@ -197,10 +217,12 @@ pub struct VerletList {
     /// `pairs[blocks[b]..blocks[b + 1]]`.
     pub blocks: Vec<usize>,
     /// After [`VerletList::sort_by_gap`]: the pairs of block b in gap bin k (gap at the
-    /// build |ra − rb| − 2R in [k, k + 1) · skin / GAP_BINS; touching pairs in bin 0) are
-    /// `pairs[bin_end[b][k − 1]..bin_end[b][k]]` (from `blocks[b]` for k = 0).
+    /// build over the pair's two skins, (|ra − rb| − 2R) / (s_a + s_b), in [k, k + 1) /
+    /// GAP_BINS; touching pairs in bin 0) are `pairs[bin_end[b][k − 1]..bin_end[b][k]]`
+    /// (from `blocks[b]` for k = 0).
     pub bin_end: Vec<[usize; GAP_BINS]>,
-    /// The width of a gap bin (m): skin / GAP_BINS; 0 when the pairs are not sorted by gap.
+    /// The width of a gap bin in units of the pair's skins: 1 / GAP_BINS; 0 when the pairs
+    /// are not sorted by gap.
     pub bin_width: f64,
 }
 
@@ -220,10 +242,20 @@ pub(crate) fn split_by<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Vec<&'a m
 pub const GAP_BINS: usize = 8;
 
 impl VerletList {
-    /// Rebuilds the list with cutoff `cutoff` (m) from positions in storage order and
-    /// a `grid` binned with them; `id` gives each stored bead's id. Carries the history
-    /// of the pairs that stay in the list (matched by ids, so the storage order may
-    /// have changed since the last build).
+    /// Rebuilds the list from positions in storage order and a `grid` binned with them;
+    /// `id` gives each stored bead's id, `skin` its own skin s_i (m): the list holds every
+    /// pair closer than `contact` + s_i + s_j. Every skin is at least `base`, and the
+    /// grid's cells are no smaller than `contact` + 2·`base`. Carries the history of the
+    /// pairs that stay in the list (matched by ids, so the storage order may have changed
+    /// since the last build).
+    ///
+    /// The beads whose skin is `base` (*narrow*: all but the few fast ones) find their
+    /// pairs among themselves from the half stencil, with the one cutoff `contact` +
+    /// 2·`base`; a *wide* bead (skin above `base`) finds all its pairs itself, in the
+    /// cells within `contact` + s_i + max s of it (its pairs with narrow beads, and those
+    /// with wide beads of a higher storage index). The narrow beads' search reads the
+    /// wide beads' x as NaN, so that it finds none of them.
+    #[allow(clippy::too_many_arguments)]
     pub fn rebuild(
         &mut self,
         grid: &CellGrid,
@@ -231,10 +263,28 @@ impl VerletList {
         y: &[f64],
         z: &[f64],
         id: &[u32],
-        cutoff: f64,
+        contact: f64,
+        skin: &[f64],
+        base: f64,
     ) {
         let n = x.len();
+        let cutoff = contact + 2.0 * base;
         let c2 = cutoff * cutoff;
+        let wide = |i: usize| skin[i] > base;
+        let widest = skin.iter().copied().fold(base, f64::max);
+        let any_wide = widest > base;
+        // x with NaN at the wide beads, for the narrow beads' search (a copy only when
+        // some bead is wide).
+        let x_narrow: std::borrow::Cow<[f64]> = if any_wide {
+            x.iter()
+                .zip(skin)
+                .map(|(&x, &s)| if s > base { f64::NAN } else { x })
+                .collect::<Vec<f64>>()
+                .into()
+        } else {
+            x.into()
+        };
+        let xn: &[f64] = &x_narrow;
         // Each pair once, from a half stencil (the forward cells and the own cell, where
         // the lower storage index finds it), in parallel in fixed chunks of beads; then
         // each pair goes into the rows of both beads, and each row is sorted. A row's
@@ -253,13 +303,35 @@ impl VerletList {
                 let mut len = 0usize;
                 for i in c * ROW_CHUNK..n.min((c + 1) * ROW_CHUNK) {
                     let (xi, yi, zi) = (x[i], y[i], z[i]);
+                    if any_wide && wide(i) {
+                        let si = skin[i];
+                        let reach = contact + si + widest;
+                        grid.for_each_run_within([xi, yi, zi], reach, |run| {
+                            if found.len() < len + run.len() {
+                                found.resize((len + run.len()).max(2 * found.len()), [0; 2]);
+                            }
+                            for &j in run {
+                                let ju = j as usize;
+                                let dx = x[ju] - xi;
+                                let dy = y[ju] - yi;
+                                let dz = z[ju] - zi;
+                                let cij = contact + si + skin[ju];
+                                let keep = (dx * dx + dy * dy + dz * dz < cij * cij)
+                                    & (ju != i)
+                                    & (!wide(ju) | (ju > i));
+                                found[len] = [i as u32, j];
+                                len += usize::from(keep);
+                            }
+                        });
+                        continue;
+                    }
                     grid.for_each_forward_run([xi, yi, zi], |run, own| {
                         if found.len() < len + run.len() {
                             found.resize((len + run.len()).max(2 * found.len()), [0; 2]);
                         }
                         for &j in run {
                             let ju = j as usize;
-                            let dx = x[ju] - xi;
+                            let dx = xn[ju] - xi;
                             let dy = y[ju] - yi;
                             let dz = z[ju] - zi;
                             let keep = (dx * dx + dy * dy + dz * dz < c2) & (!own | (ju > i));
@@ -326,6 +398,7 @@ impl VerletList {
         let mut pair = vec![u32::MAX; js.len()];
         let mut pairs = vec![[0u32; 2]; n_pairs];
         let mut hist = vec![[0.0; 3]; n_pairs];
+        let mut touching = vec![false; n_pairs];
         // The previous row of each bead, by id (when there is a previous list).
         let carry = self.start.len() == n + 1 && self.owner.len() == n;
         let mut old_row = vec![0u32; if carry { n } else { 0 }];
@@ -337,11 +410,12 @@ impl VerletList {
             .into_iter()
             .zip(split_by(&mut pairs, &pair_bounds))
             .zip(split_by(&mut hist, &pair_bounds))
+            .zip(split_by(&mut touching, &pair_bounds))
             .zip(rows.windows(2))
             .collect();
         parts
             .into_par_iter()
-            .for_each(|(((pair, pairs), hist), r)| {
+            .for_each(|((((pair, pairs), hist), touching), r)| {
                 let (e0, p0) = (start[r[0]] as usize, base[r[0]] as usize);
                 for i in r[0]..r[1] {
                     let (s, u, e) = (start[i] as usize, upper[i] as usize, start[i + 1] as usize);
@@ -367,7 +441,9 @@ impl VerletList {
                                 std::cmp::Ordering::Less => a += 1,
                                 std::cmp::Ordering::Greater => b += 1,
                                 std::cmp::Ordering::Equal => {
-                                    hist[b0 + b - u - p0] = self.hist[self.pair[a] as usize];
+                                    let old = self.pair[a] as usize;
+                                    hist[b0 + b - u - p0] = self.hist[old];
+                                    touching[b0 + b - u - p0] = self.touching[old];
                                     a += 1;
                                     b += 1;
                                 }
@@ -379,8 +455,9 @@ impl VerletList {
         // Not cleared: a pair's result is read only where the pair pass of the same step
         // found it touching, and so wrote it.
         self.pair_out.resize(pairs.len(), [0.0; 6]);
-        // A carried non-zero history marks a pair that was touching.
-        self.touching = hist.iter().map(|h| *h != [0.0; 3]).collect();
+        // Carried with the history: a touching pair's history can be zero (a head-on
+        // contact), so the history alone does not tell.
+        self.touching = touching;
         self.start = start;
         self.j = js;
         self.jid = jid;
@@ -396,28 +473,29 @@ impl VerletList {
         self.bin_width = 0.0;
     }
 
-    /// Renumbers the pairs by their gap at the build, |ra − rb| − `contact` (positions in
-    /// storage order, as given to [`VerletList::rebuild`]), within each block of pairs
+    /// Renumbers the pairs by their gap at the build over their two skins, u = (|ra − rb|
+    /// − `contact`) / (s_a + s_b) (positions and skins in storage order, as given to
+    /// [`VerletList::rebuild`]; u < 1 for every listed pair), within each block of pairs
     /// `blocks[b]..blocks[b + 1]` (bounds in the row order of [`VerletList::rebuild`]): into
-    /// [`GAP_BINS`] bins of width `skin / GAP_BINS`, in row order within a bin; a touching
+    /// [`GAP_BINS`] bins of width 1 / GAP_BINS, in row order within a bin; a touching
     /// pair goes to bin 0 whatever its gap. A pair whose gap exceeds the sum of its two
-    /// beads' displacements since the build cannot touch, so when no two beads have moved
-    /// more than D in all, only the leading bins of each block that D reaches need a
-    /// distance test ([`VerletList::bins_within`], [`VerletList::checked_bounds`]), and a
-    /// pair once tested stays tested until the next build (D only grows). Where the pairs
-    /// are numbered does not change any result: each pair's work is its own. Sorting
-    /// within blocks keeps each block's pairs among the rows it had, so the pair pass's
-    /// threads keep to their parts of the bead arrays.
+    /// beads' displacements since the build cannot touch, and when no bead has moved more
+    /// than ρ times its own skin, d_a + d_b ≤ ρ (s_a + s_b): only the leading bins of each
+    /// block that ρ reaches need a distance test ([`VerletList::bins_within`],
+    /// [`VerletList::checked_bounds`]), and a pair once tested stays tested until the next
+    /// build (ρ only grows). Where the pairs are numbered does not change any result: each
+    /// pair's work is its own. Sorting within blocks keeps each block's pairs among the
+    /// rows it had, so the pair pass's threads keep to their parts of the bead arrays.
     pub fn sort_by_gap(
         &mut self,
         x: &[f64],
         y: &[f64],
         z: &[f64],
         contact: f64,
-        skin: f64,
+        skin: &[f64],
         blocks: Vec<usize>,
     ) {
-        let width = skin / GAP_BINS as f64;
+        let width = 1.0 / GAP_BINS as f64;
         let bin: Vec<u8> = self
             .pairs
             .par_iter()
@@ -425,11 +503,11 @@ impl VerletList {
             .map(|(&[a, b], &touching)| {
                 let (a, b) = (a as usize, b as usize);
                 let (dx, dy, dz) = (x[b] - x[a], y[b] - y[a], z[b] - z[a]);
-                let gap = (dx * dx + dy * dy + dz * dz).sqrt() - contact;
+                let gap = ((dx * dx + dy * dy + dz * dz).sqrt() - contact) / (skin[a] + skin[b]);
                 if touching || gap.is_nan() || gap < 0.0 {
                     0
                 } else {
-                    // `as` saturates: a gap beyond the skin goes to the last bin.
+                    // `as` saturates: a gap beyond the skins goes to the last bin.
                     ((gap / width) as usize).min(GAP_BINS - 1) as u8
                 }
             })
@@ -482,10 +560,10 @@ impl VerletList {
     }
 
     /// The number of leading bins of each block (after [`VerletList::sort_by_gap`]) that
-    /// may hold a touching pair when the two beads of any pair have moved at most `moved`
-    /// (m) in all since the build: every bin whose lower gap bound is not above `moved`,
-    /// with a margin of 10⁻⁶ of a bin, far above the rounding of the gaps and of `moved`.
-    /// All of them before the list is sorted, or when `moved` is NaN.
+    /// may hold a touching pair when no bead has moved more than `moved` times its own
+    /// skin since the build: every bin whose lower bound is not above `moved`, with a
+    /// margin of 10⁻⁶ of a bin, far above the rounding of the gaps and of `moved`. All of
+    /// them before the list is sorted, or when `moved` is NaN.
     pub fn bins_within(&self, moved: f64) -> usize {
         if self.bin_width <= 0.0 || moved.is_nan() {
             return GAP_BINS;
@@ -513,12 +591,24 @@ impl VerletList {
 
 /// All pairs (i < j) closer than `cutoff` (m), by O(N²) brute force (for tests).
 pub fn brute_force_pairs(x: &[f64], y: &[f64], z: &[f64], cutoff: f64) -> Vec<(u32, u32)> {
-    let c2 = cutoff * cutoff;
+    brute_force_pairs_with_skins(x, y, z, cutoff, &vec![0.0; x.len()])
+}
+
+/// All pairs (i < j) closer than `contact` + s_i + s_j (m), by O(N²) brute force (for
+/// tests): the pairs of a Verlet list whose beads have the skins `skin`.
+pub fn brute_force_pairs_with_skins(
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+    contact: f64,
+    skin: &[f64],
+) -> Vec<(u32, u32)> {
     let mut out = Vec::new();
     for i in 0..x.len() {
         for j in i + 1..x.len() {
             let (dx, dy, dz) = (x[j] - x[i], y[j] - y[i], z[j] - z[i]);
-            if dx * dx + dy * dy + dz * dz < c2 {
+            let c = contact + skin[i] + skin[j];
+            if dx * dx + dy * dy + dz * dz < c * c {
                 out.push((i as u32, j as u32));
             }
         }
@@ -549,8 +639,70 @@ mod tests {
         grid.bin(&x, &y, &z);
         let id: Vec<u32> = (0..n as u32).collect();
         let mut list = VerletList::default();
-        list.rebuild(&grid, &x, &y, &z, &id, 1.4e-3);
+        list.rebuild(&grid, &x, &y, &z, &id, 1e-3, &vec![0.2e-3; n], 0.2e-3);
         (x, y, z, list)
+    }
+
+    /// The pairs (lower index first) of a list, sorted.
+    fn listed(list: &VerletList) -> Vec<(u32, u32)> {
+        let mut out: Vec<(u32, u32)> = (0..list.start.len() - 1)
+            .flat_map(|i| {
+                list.j[list.start[i] as usize..list.start[i + 1] as usize]
+                    .iter()
+                    .filter(move |&&j| j as usize > i)
+                    .map(move |&j| (i as u32, j))
+            })
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    #[test]
+    fn a_list_of_beads_with_their_own_skins_holds_exactly_the_pairs_within_their_two_skins() {
+        let (x, y, z, uniform) = random_list(3000);
+        let n = x.len();
+        assert_eq!(
+            listed(&uniform),
+            brute_force_pairs(&x, &y, &z, 1.4e-3),
+            "uniform skins"
+        );
+        // One bead in 20 wide, up to three base skins (their searches reach past the
+        // 27 cells), in a fixed pattern; ids not in storage order.
+        let skin: Vec<f64> = (0..n)
+            .map(|i| {
+                if i % 20 == 3 {
+                    0.2e-3 * (1.0 + 2.0 * ((i * 7919) % 100) as f64 / 99.0)
+                } else {
+                    0.2e-3
+                }
+            })
+            .collect();
+        let id: Vec<u32> = (0..n as u32).rev().collect();
+        let mut grid = CellGrid::new([0.0; 3], [1e-2; 3], 1.4e-3);
+        grid.bin(&x, &y, &z);
+        let mut list = VerletList::default();
+        list.rebuild(&grid, &x, &y, &z, &id, 1e-3, &skin, 0.2e-3);
+        let brute = brute_force_pairs_with_skins(&x, &y, &z, 1e-3, &skin);
+        assert!(
+            brute.len() > listed(&uniform).len(),
+            "the wide beads add pairs"
+        );
+        assert_eq!(listed(&list), brute);
+        // Every entry (i, j) names the pair of i and j, rows sorted by id, each pair once.
+        for i in 0..n {
+            let row = &list.jid[list.start[i] as usize..list.start[i + 1] as usize];
+            assert!(
+                row.windows(2).all(|w| w[0] < w[1]),
+                "row {i} not sorted by id"
+            );
+            for q in list.start[i] as usize..list.start[i + 1] as usize {
+                let [a, b] = list.pairs[list.pair[q] as usize];
+                let j = list.j[q];
+                assert!([a, b] == [i as u32, j] || [a, b] == [j, i as u32]);
+                assert!(id[a as usize] < id[b as usize], "body a is the lower id");
+            }
+        }
+        assert_eq!(list.pairs.len(), brute.len());
     }
 
     fn gap(x: &[f64], y: &[f64], z: &[f64], [a, b]: [u32; 2]) -> f64 {
@@ -581,7 +733,8 @@ mod tests {
                 .collect()
         };
         let before = block_sets(&list);
-        list.sort_by_gap(&x, &y, &z, 1e-3, 0.4e-3, bounds.clone());
+        let skin = vec![0.2e-3; x.len()];
+        list.sort_by_gap(&x, &y, &z, 1e-3, &skin, bounds.clone());
         assert_eq!(before, block_sets(&list), "a pair left its block");
         assert!(list.pairs.len() > 1000, "{} pairs", list.pairs.len());
         // Every entry (i, j) names the pair of i and j.
@@ -592,6 +745,7 @@ mod tests {
                 assert!([a, b] == [i as u32, j] || [a, b] == [j, i as u32]);
             }
         }
+        // Gaps over the two skins (0.4 mm) in bins of 1/8.
         let w = 0.4e-3 / GAP_BINS as f64;
         for (blk, end) in list.bin_end.iter().enumerate() {
             let mut lo = bounds[blk];
@@ -630,7 +784,7 @@ mod tests {
             "unsorted: all"
         );
         let bounds = blocks(list.pairs.len());
-        list.sort_by_gap(&x, &y, &z, 1e-3, 0.4e-3, bounds.clone());
+        list.sort_by_gap(&x, &y, &z, 1e-3, &vec![0.2e-3; x.len()], bounds.clone());
         let mut prev = 0;
         for moved in [
             0.0,
@@ -642,7 +796,9 @@ mod tests {
             0.39e-3,
             0.4e-3,
         ] {
-            let bins = list.bins_within(moved);
+            // Each bead has moved at most moved / 0.4 mm of its skin (0.2 mm): a pair's
+            // two beads at most `moved` in all.
+            let bins = list.bins_within(moved / 0.4e-3);
             assert!(bins >= prev, "the checked bins grow with the displacement");
             prev = bins;
             let checked = list.checked_bounds(bins);

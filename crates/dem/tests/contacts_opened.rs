@@ -9,6 +9,9 @@ use granclust_dem::{SimConfig, World};
 fn a_head_on_collision_counts_one_contact_for_each_bead() {
     let mut c = SimConfig::vipgran(3, 0.005, std::f64::consts::PI);
     c.threads = 1;
+    // A thin skin (each bead's own skin grows with its speed, up to three times half of
+    // this), so that the list is built many times while the beads fly and touch.
+    c.skin_diameters = 0.02;
     let setup = c.validate().expect("valid config");
     let d = setup.config().material.diameter;
     // Beads 0 and 1 approach along x at 0.5 m/s each, 2 d apart (gap d); bead 2 far away.

@@ -6,7 +6,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 use super::{Check, Criterion};
 use crate::config::{PistonMotion, SimConfig};
-use crate::neighbours::brute_force_pairs;
+use crate::neighbours::{brute_force_pairs, brute_force_pairs_with_skins};
 use crate::world::World;
 
 /// Seed of the random packings of these checks.
@@ -124,7 +124,6 @@ pub fn neighbour_checks() -> Vec<Check> {
                 continue;
             }
         };
-        let cutoff = w.neighbour_cutoff();
         let mismatches = |w: &World| -> (usize, usize) {
             let mut listed = Vec::new();
             let mut asym = 0;
@@ -139,7 +138,10 @@ pub fn neighbour_checks() -> Vec<Check> {
                 }
             }
             listed.sort_unstable();
-            let brute = brute_force_pairs(w.x(), w.y(), w.z(), cutoff);
+            // Every pair closer than 2R + s_i + s_j, with the beads' own skins.
+            let skins = w.neighbour_skins();
+            let contact = 2.0 * w.radius()[0];
+            let brute = brute_force_pairs_with_skins(w.x(), w.y(), w.z(), contact, &skins);
             let diff = listed
                 .iter()
                 .filter(|p| brute.binary_search(p).is_err())

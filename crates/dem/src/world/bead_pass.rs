@@ -3,7 +3,7 @@
 
 use std::sync::atomic::Ordering;
 
-use super::top_two;
+use super::max_nan;
 use super::{ForceCtx, cross};
 use crate::error::StepError;
 
@@ -26,12 +26,17 @@ pub(super) struct ForceBlock<'a> {
     pub(super) vel: [&'a mut [f64]; 6],
     pub(super) half_next: &'a mut [[f64; 6]],
     pub(super) pos3_next: &'a mut [[f64; 3]],
+    /// The block's scratch list of the beads that may be busy, kept from step to step (a
+    /// fresh one per step was zeroed and freed at every step: 3 % of the instructions of
+    /// a clustered step).
+    pub(super) maybe: &'a mut Vec<u32>,
 }
 
 /// What a block of the force pass reports.
 pub(super) struct BlockOut {
-    /// The two largest squared displacements in the block, largest first (m²).
-    pub(super) max_disp2: [f64; 2],
+    /// The largest squared displacement in the block over the bead's squared skin (a NaN
+    /// stored as ∞).
+    pub(super) max_ratio2: f64,
     pub(super) error: Option<StepError>,
 }
 
@@ -48,7 +53,7 @@ impl ForceCtx<'_> {
         let k = &self.k;
         let w = &self.walls;
         let mut error: Option<StepError> = None;
-        let mut max_disp2 = [0.0f64; 2];
+        let mut max_ratio2 = 0.0f64;
         let [bvx, bvy, bvz, bwx, bwy, bwz] = b.vel;
         let hv = 0.5 * k.dt * k.inv_m;
         let hw = 0.5 * k.dt * k.inv_i;
@@ -107,23 +112,22 @@ impl ForceCtx<'_> {
                 pos3_next[l] = q;
                 let r0 = &x_ref[l];
                 let (dx, dy, dz) = (q[0] - r0[0], q[1] - r0[1], q[2] - r0[2]);
-                let d2 = dx * dx + dy * dy + dz * dz;
+                // The squared displacement over the squared skin (r0[3] = 1/s²).
+                let d2 = (dx * dx + dy * dy + dz * dz) * r0[3];
                 // A non-finite x(t), v(t) or force makes x(t + δt) (through v(t + δt/2)) or
                 // ω(t + δt/2) non-finite. `s` is d2 when the spin is finite and NaN when
                 // not (∞·0 and NaN·0 are NaN; d2 ≥ 0, so d2 + (±0) = d2), and one test of
-                // it passes most beads: those that move less than the block's second
-                // largest and are finite (a NaN fails `<=`). Without `$spin_check` the
-                // spin is known finite and `s` is d2 (8 instructions less per bead).
+                // it passes most beads: those that move less than the block's largest and
+                // are finite (a NaN fails `<=`). Without `$spin_check` the spin is known
+                // finite and `s` is d2 (8 instructions less per bead).
                 let s = if $spin_check {
                     d2 + (hn[3] + hn[4] + hn[5]) * 0.0
                 } else {
                     d2
                 };
-                if !(s <= max_disp2[1]) || max_wall > k.max_overlap {
-                    if d2 > max_disp2[1] || d2.is_nan() {
-                        // A NaN counts as +∞ in `top_two`.
-                        max_disp2 = top_two(max_disp2, d2);
-                    }
+                if !(s <= max_ratio2) || max_wall > k.max_overlap {
+                    // A NaN counts as +∞.
+                    max_ratio2 = max_nan(max_ratio2, d2);
                     if (max_wall > k.max_overlap || !s.is_finite()) && error.is_none() {
                         // `diagnose` names what is wrong.
                         error = self.diagnose(first + l, f, v);
@@ -150,7 +154,11 @@ impl ForceCtx<'_> {
         // without a branch (each bead's index is written, the count advances by the test),
         // then tests their distances: most beads of a cluster are far from every wall, and
         // reading their positions for the test cost more than the bytes.
-        let mut maybe = vec![0u32; n];
+        // Every slot up to `count` is written before it is read: the old contents stay.
+        let maybe = &mut *b.maybe;
+        if maybe.len() < n {
+            maybe.resize(n, 0);
+        }
         let mut count = 0usize;
         for l in 0..n {
             maybe[count] = l as u32;
@@ -211,7 +219,7 @@ impl ForceCtx<'_> {
                 integrate!(l, g6, f64::NEG_INFINITY, INITIAL);
             }
         }
-        BlockOut { max_disp2, error }
+        BlockOut { max_ratio2, error }
     }
 
     /// The force and torque on bead i (storage index), a bead with touching pairs

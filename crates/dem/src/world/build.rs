@@ -2,7 +2,18 @@
 //! Verlet list, the blocks of the two passes and the gap sort of the pairs.
 
 use super::World;
-use super::top_two;
+use super::max_nan;
+
+/// A bead's skin at a list build is its speed times this many steps (docs/benchmarks.md,
+/// "Each bead's own skin"): a bead in free flight then reaches its skin after about as
+/// many steps, whatever its speed, so that the few fast beads near the pistons no longer
+/// set the interval between builds for all the others.
+pub(super) const SKIN_STEPS: f64 = 200.0;
+
+/// The largest skin, in base skins (half the configured skin): a wider bead searches more
+/// grid cells at the build, and the fastest beads (a bead struck by a piston) would widen
+/// it without bound.
+pub(super) const SKIN_WIDE: f64 = 3.0;
 
 /// Blocks of beads per worker thread in the parallel loops. One block per thread keeps
 /// each thread on the same part of the arrays at every step (its own cache): the fastest
@@ -18,8 +29,6 @@ impl World {
     /// Bins the beads, renumbers the storage in cell order (at one build in
     /// [`RENUMBER_EVERY`]), and builds the list.
     pub(super) fn rebuild(&mut self) {
-        let cutoff = 2.0 * self.k.r + self.k.skin;
-        let n = self.len();
         for (i, p) in self.pos3.iter().enumerate() {
             for c in 0..3 {
                 self.list_pos[c][i] = p[c];
@@ -57,32 +66,55 @@ impl World {
             }
             self.grid.renumber_in_cell_order();
         }
+        // Each bead's skin: its speed v(t − δt/2) times SKIN_STEPS steps, between the base
+        // skin and SKIN_WIDE base skins (a non-finite speed gets the base skin; the
+        // step reports it).
+        let base = 0.5 * self.k.skin;
+        let per_speed = SKIN_STEPS * self.k.dt;
+        for (s, h) in self.skin.iter_mut().zip(&self.half) {
+            let v = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt() * per_speed;
+            *s = if v > base {
+                v.min(SKIN_WIDE * base)
+            } else {
+                base
+            };
+        }
         let [x, y, z] = &self.list_pos;
-        self.list.rebuild(&self.grid, x, y, z, &self.id, cutoff);
-        for i in 0..n {
-            self.x_ref[i] = self.pos3[i];
+        self.list.rebuild(
+            &self.grid,
+            x,
+            y,
+            z,
+            &self.id,
+            2.0 * self.k.r,
+            &self.skin,
+            base,
+        );
+        for ((r, p), s) in self.x_ref.iter_mut().zip(&self.pos3).zip(&self.skin) {
+            *r = [p[0], p[1], p[2], 1.0 / (s * s)];
         }
         // The displacements of the look-ahead x(t + δt) from the new reference: between
         // steps (`rebuild_neighbours`) the next step's rebuild test and pair count need
         // them; inside a step the force pass that follows overwrites them.
-        self.next_disp2 = self
+        self.next_ratio2 = self
             .pos3_next
             .iter()
             .zip(&self.x_ref)
-            .fold([0.0f64; 2], |m, (q, r)| {
+            .fold(0.0, |m, (q, r)| {
                 let d2 = (q[0] - r[0]).powi(2) + (q[1] - r[1]).powi(2) + (q[2] - r[2]).powi(2);
-                top_two(m, d2)
+                max_nan(m, d2 * r[3])
             });
-        // A margin far above the rounding of the distances and of the displacement test.
-        let reach = self.k.r + self.k.skin * (1.0 + 1e-9) + 1e-12;
         let walls = self.wall_state(self.time()).pos;
         // The pistons' innermost positions over a period, and a reach that adds to it a
         // thousandth of R: more than the margin of the bead pass's exact test (R·10⁻⁹) and
         // the rounding of its centre and half-width, so that a bead without bit 1 fails
         // that test whatever the phase.
         let (lo_max, hi_min) = self.piston_band();
-        let reach_piston = reach + 1e-3 * self.k.r;
-        for (flag, p) in self.near_walls.iter_mut().zip(&self.pos3) {
+        for ((flag, p), s) in self.near_walls.iter_mut().zip(&self.pos3).zip(&self.skin) {
+            // A bead moves less than its skin before the next build. A margin far above
+            // the rounding of the distances and of the displacement test.
+            let reach = self.k.r + s * (1.0 + 1e-9) + 1e-12;
+            let reach_piston = reach + 1e-3 * self.k.r;
             let far_fixed = p[1] - walls[2] > reach
                 && walls[3] - p[1] > reach
                 && p[2] - walls[4] > reach
@@ -114,7 +146,7 @@ impl World {
             y,
             z,
             2.0 * self.k.r,
-            self.k.skin,
+            &self.skin,
             (0..=nb).map(|b| pairs * b / nb).collect(),
         );
         self.moved = 0.0;

@@ -1,8 +1,8 @@
 //! [`World`]: owns the whole state (structure of arrays) and advances it with velocity
 //! Verlet, translation and rotation. A step (`step.rs`, [`World::advance`]) is:
 //!
-//! 1. the list build (`build.rs`) when the two largest displacements since the last one
-//!    add up to more than the skin;
+//! 1. the list build (`build.rs`) when some bead has moved more than its own skin since
+//!    the last one (each bead's skin is set at the build from its speed);
 //! 2. the pair pass (`pair_pass.rs`): every touching pair's force and torque at x(t) from
 //!    v(t − δt/2), ω(t − δt/2) and its tangential history;
 //! 3. the bead pass (`bead_pass.rs`): each bead sums its pairs and the six walls (the
@@ -133,7 +133,13 @@ pub struct World {
     opened: Vec<AtomicU32>,
     list: VerletList,
     grid: CellGrid,
-    x_ref: Vec<[f64; 3]>,
+    /// Each bead's position at the last list build and 1/s², s its skin then: the bead
+    /// pass measures the displacement and its share of the skin from one cache line.
+    x_ref: Vec<[f64; 4]>,
+    /// Each bead's skin s (m) at the last list build, storage order: its speed times
+    /// [`build::SKIN_STEPS`] steps, between the base skin (half the configured skin) and
+    /// [`build::SKIN_WIDE`] times it.
+    skin: Vec<f64>,
     /// Which walls bead i may touch before the next list build (a bead moves less than
     /// the skin between builds): bit 0, a fixed wall (y or z): it was within R + skin of
     /// one at the last build; bit 1, a piston: it was within R + skin of the band that
@@ -141,19 +147,22 @@ pub struct World {
     /// wall contact at the last step is free: the bead pass tests no distance for it.
     near_walls: Vec<u8>,
     blocks: Vec<usize>,
+    /// Each block's scratch of the bead pass (`ForceBlock::maybe`).
+    maybe: Vec<Vec<u32>>,
     /// The pairs that the pair pass tests, [`VerletList::checked_bounds`] of `checked`:
     /// block b's are `up_blocks[2b]..up_blocks[2b + 1]`.
     up_blocks: Vec<usize>,
     /// The leading gap bins of each block that the pair pass tests
     /// ([`VerletList::bins_within`] of `moved`).
     checked: usize,
-    /// The largest sum of the two largest displacements since the last list build (m):
-    /// no pair's two beads have moved more in all.
+    /// The largest displacement over the bead's own skin since the last list build, over
+    /// all beads and steps: the two beads of any pair have moved at most `moved` times
+    /// their two skins in all.
     moved: f64,
     rebuilds: u64,
-    /// The two largest squared displacements of x(t + δt) since the last list build,
-    /// largest first (m²).
-    next_disp2: [f64; 2],
+    /// The largest squared displacement of x(t + δt) from the last list build over the
+    /// bead's own squared skin (ρ²).
+    next_ratio2: f64,
     k: Kernel,
 }
 
@@ -184,6 +193,7 @@ struct Kernel {
     /// Impact speeds reaching `max_overlap`, bead–bead and bead–wall (m/s).
     limit_speed_pp: f64,
     limit_speed_pw: f64,
+    /// The configured skin (m): twice the base skin of a bead, the grid's cells 2R + skin.
     skin: f64,
 }
 
@@ -217,7 +227,7 @@ struct ForceCtx<'a> {
     id: &'a [u32],
     pos3: &'a [[f64; 3]],
     half: &'a [[f64; 6]],
-    x_ref: &'a [[f64; 3]],
+    x_ref: &'a [[f64; 4]],
     near_walls: &'a [u8],
     start: &'a [u32],
     upper: &'a [u32],
@@ -230,16 +240,10 @@ struct ForceCtx<'a> {
     opened: &'a [AtomicU32],
 }
 
-/// The two largest of `top` (largest first) and `d2`; a NaN counts as +∞ (it forces a
-/// rebuild and is reported at the next step).
+/// The larger of `m` and `r`; a NaN counts as +∞ (it forces a rebuild and is reported at
+/// the next step).
 #[inline(always)]
-pub(super) fn top_two(top: [f64; 2], d2: f64) -> [f64; 2] {
-    let d2 = if d2.is_nan() { f64::INFINITY } else { d2 };
-    if d2 > top[0] {
-        [d2, top[0]]
-    } else if d2 > top[1] {
-        [top[0], d2]
-    } else {
-        top
-    }
+pub(super) fn max_nan(m: f64, r: f64) -> f64 {
+    let r = if r.is_nan() { f64::INFINITY } else { r };
+    if r > m { r } else { m }
 }

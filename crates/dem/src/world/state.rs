@@ -141,14 +141,16 @@ impl World {
             radius: vec![r; n],
             list: VerletList::default(),
             grid,
-            x_ref: vec![[0.0; 3]; n],
+            x_ref: vec![[0.0; 4]; n],
+            skin: vec![0.5 * skin; n],
             near_walls: vec![3; n],
             blocks: Vec::new(),
+            maybe: Vec::new(),
             up_blocks: Vec::new(),
             checked: usize::MAX,
             moved: 0.0,
             rebuilds: 0,
-            next_disp2: [0.0; 2],
+            next_ratio2: 0.0,
             k,
         };
         let pool = std::sync::Arc::clone(&w.pool);
@@ -285,9 +287,22 @@ impl World {
         &self.list.jid[self.list.start[k] as usize..self.list.start[k + 1] as usize]
     }
 
-    /// Cutoff 2R + skin of the last list build (m).
+    /// Cutoff 2R + skin of the last list build (m): that of a pair of two beads with the
+    /// base skin; a pair is listed when closer than 2R + s_i + s_j
+    /// ([`World::neighbour_skins`]).
     pub fn neighbour_cutoff(&self) -> f64 {
         self.list.cutoff
+    }
+
+    /// Each bead's own skin s_i at the last list build (m), in id order: its speed then
+    /// times a fixed number of steps, between half the configured skin and three times
+    /// that.
+    pub fn neighbour_skins(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.len()];
+        for (k, &g) in self.id.iter().enumerate() {
+            out[g as usize] = self.skin[k];
+        }
+        out
     }
 
     /// Number of Verlet-list builds so far (including the initial one).

@@ -1,14 +1,19 @@
 //! The step: [`World::advance`] runs steps on the pool; each one swaps in the look-ahead
 //! state, rebuilds the list when needed (`build.rs`), then runs the pair pass
-//! (`pair_pass.rs`) and the bead pass (`bead_pass.rs`) over their blocks in parallel.
+//! (`pair_pass.rs`) over equal shares of the pairs it tests and the bead pass
+//! (`bead_pass.rs`) over its blocks, in parallel.
 
 use rayon::prelude::*;
 
 use super::bead_pass::{BlockOut, ForceBlock};
 use super::pair_pass::PairBlock;
-use super::{ForceCtx, World, top_two};
+use super::{ForceCtx, World, max_nan};
 use crate::error::StepError;
 use crate::neighbours::split_by;
+
+/// The list is rebuilt when some bead's squared displacement over its squared skin
+/// exceeds this: one, less a margin far above the rounding of the test.
+const REBUILD_RATIO2: f64 = 1.0 - 1e-9;
 
 fn split_each<'a, const K: usize>(
     arrays: &'a mut [Vec<f64>; K],
@@ -50,15 +55,13 @@ impl World {
         std::mem::swap(&mut self.pos3, &mut self.pos3_next);
         std::mem::swap(&mut self.half, &mut self.half_next);
         self.step += 1;
-        // A pair outside the list (farther than 2R + skin at the build) can touch only
-        // once the displacements of its two beads add up to more than the skin: rebuild
-        // when the two largest do (a NaN is stored as ∞, so it rebuilds too).
-        let [d1, d2] = self.next_disp2;
-        let moved = d1.sqrt() + d2.sqrt();
-        if moved > self.k.skin {
+        // A pair outside the list (farther than 2R + s_a + s_b at the build) can touch
+        // only once its two beads have moved more than s_a + s_b in all: rebuild when some
+        // bead has moved more than its own skin (a NaN is stored as ∞, so it rebuilds too).
+        if self.next_ratio2 > REBUILD_RATIO2 {
             self.rebuild();
         } else {
-            self.moved = self.moved.max(moved);
+            self.moved = self.moved.max(self.next_ratio2.sqrt());
         }
         self.force_pass(false, store_vel)
     }
@@ -77,24 +80,31 @@ impl World {
         let pair_bounds = &self.up_blocks;
         let ctx = force_ctx!(self, walls, initial, &[], &[]);
         // Pass 1: every touching pair once (body a = the lower id), among the pairs that
-        // may touch.
-        let pair_blocks: Vec<PairBlock> = split_by(&mut self.list.hist, pair_bounds)
+        // may touch. The tested pairs (those of the leading bins of every block) are
+        // shared out in equal counts, in pair order: thread t takes the pieces
+        // `cuts[..]` between its share's bounds (a pair's work is its own, so how the
+        // pairs are shared changes no result).
+        let threads = self.setup.threads().max(1);
+        let cuts = share_tested(pair_bounds, threads);
+        let mut pieces: Vec<Vec<PairBlock>> = (0..threads).map(|_| Vec::new()).collect();
+        for (bi, ((hist, pair_out), touching)) in split_by(&mut self.list.hist, &cuts.bounds)
             .into_iter()
-            .zip(split_by(&mut self.list.pair_out, pair_bounds))
-            .zip(split_by(&mut self.list.touching, pair_bounds))
+            .zip(split_by(&mut self.list.pair_out, &cuts.bounds))
+            .zip(split_by(&mut self.list.touching, &cuts.bounds))
             .enumerate()
-            // Slices 2b are block b's tested pairs, slices 2b + 1 the untested ones.
-            .filter(|(bi, _)| bi % 2 == 0)
-            .map(|(bi, ((hist, pair_out), touching))| PairBlock {
-                first: pair_bounds[bi],
-                hist,
-                pair_out,
-                touching,
-            })
-            .collect();
-        let pair_errors: Vec<Option<StepError>> = pair_blocks
+        {
+            if let Some(t) = cuts.thread[bi] {
+                pieces[t].push(PairBlock {
+                    first: cuts.bounds[bi],
+                    hist,
+                    pair_out,
+                    touching,
+                });
+            }
+        }
+        let pair_errors: Vec<Option<StepError>> = pieces
             .into_par_iter()
-            .map(|b| ctx.run_pairs(b))
+            .map(|blocks| blocks.into_iter().filter_map(|b| ctx.run_pairs(b)).next())
             .collect();
         // Pass 2: each bead sums its pairs (in row order) and walls, then kicks and drifts.
         let wall_hist_blocks = split_by(&mut self.wall_hist, bounds);
@@ -102,21 +112,26 @@ impl World {
         let half_next_blocks = split_by(&mut self.half_next, bounds);
         let vel_blocks = split_each(&mut self.vel_store, bounds);
         let pos3_next_blocks = split_by(&mut self.pos3_next, bounds);
+        self.maybe.resize_with(bounds.len() - 1, Vec::new);
         let blocks: Vec<ForceBlock> = wall_hist_blocks
             .into_iter()
             .zip(wall_touch_blocks)
             .zip(half_next_blocks)
             .zip(vel_blocks)
             .zip(pos3_next_blocks)
+            .zip(self.maybe.iter_mut())
             .enumerate()
             .map(
-                |(bi, ((((wall_hist, wall_touch), half_next), vel), pos3_next))| ForceBlock {
-                    first: bounds[bi],
-                    wall_hist,
-                    wall_touch,
-                    vel,
-                    half_next,
-                    pos3_next,
+                |(bi, (((((wall_hist, wall_touch), half_next), vel), pos3_next), maybe))| {
+                    ForceBlock {
+                        first: bounds[bi],
+                        wall_hist,
+                        wall_touch,
+                        vel,
+                        half_next,
+                        pos3_next,
+                        maybe,
+                    }
                 },
             )
             .collect();
@@ -136,13 +151,54 @@ impl World {
                 (true, _) => ctx.run_block::<true, true>(b),
             })
             .collect();
-        self.next_disp2 = outs.iter().fold([0.0f64; 2], |m, o| {
-            top_two(top_two(m, o.max_disp2[0]), o.max_disp2[1])
-        });
+        self.next_ratio2 = outs.iter().fold(0.0, |m, o| max_nan(m, o.max_ratio2));
         let first_pair_error = pair_errors.into_iter().flatten().next();
         match first_pair_error.or_else(|| outs.into_iter().find_map(|o| o.error)) {
             Some(e) => Err(e),
             None => Ok(()),
         }
     }
+}
+
+/// The tested pairs of the pair pass shared out among `threads`: `bounds` cut the pair
+/// arrays into pieces (ascending, first 0, last the pair count); `thread[k]` is the thread
+/// that tests piece k, `None` for an untested piece.
+struct Shares {
+    bounds: Vec<usize>,
+    thread: Vec<Option<usize>>,
+}
+
+/// Cuts the tested ranges `[s0, e0, s1, e1, …]` (the untested pairs between them; the last
+/// one, up to the pair count, is `pair_count − e_last`) into `threads` shares of equal
+/// counts (within one pair), in pair order.
+fn share_tested(checked: &[usize], threads: usize) -> Shares {
+    let ranges: Vec<[usize; 2]> = checked.chunks(2).map(|c| [c[0], c[1]]).collect();
+    let total: usize = ranges.iter().map(|r| r[1] - r[0]).sum();
+    let mut bounds = vec![0usize];
+    let mut thread = Vec::new();
+    // The k-th tested pair (in pair order) goes to thread ⌊k·threads / total⌋.
+    let mut seen = 0usize;
+    let push = |end: usize, owner: Option<usize>, bounds: &mut Vec<usize>, thread: &mut Vec<_>| {
+        if end > *bounds.last().unwrap_or(&0) {
+            bounds.push(end);
+            thread.push(owner);
+        }
+    };
+    for r in &ranges {
+        push(r[0], None, &mut bounds, &mut thread);
+        let mut at = r[0];
+        while at < r[1] {
+            let t = (seen * threads)
+                .checked_div(total)
+                .unwrap_or(0)
+                .min(threads - 1);
+            // The last tested pair of thread t is the one before share t + 1 starts.
+            let next_share = ((t + 1) * total).div_ceil(threads);
+            let end = (at + next_share.saturating_sub(seen)).min(r[1]).max(at + 1);
+            seen += end - at;
+            push(end, Some(t), &mut bounds, &mut thread);
+            at = end;
+        }
+    }
+    Shares { bounds, thread }
 }
