@@ -131,17 +131,19 @@ impl CellGrid {
         }
     }
 
-    /// Calls `f(run)` for each run of binned beads in the cells whose bounds come within
-    /// `reach` (m) of the cell of point `p` along each axis (the 27 cells around it when
-    /// `reach` is no more than a cell): a bead within `reach` of `p` is in one of them.
+    /// Calls `f(run)` for each run of binned beads in the cells that the box of half-width
+    /// `reach` (m) about point `p` overlaps (widened by 10⁻⁹ of itself, far beyond the
+    /// rounding of the coordinates): a bead within `reach` of `p` is in one of them, as a
+    /// bead's cell is a non-decreasing function of each coordinate (beads outside the grid
+    /// clamped into its edge cells).
     #[inline(always)]
     pub fn for_each_run_within(&self, p: [f64; 3], reach: f64, mut f: impl FnMut(&[u32])) {
-        let c = self.cell_of(p);
-        let m: [usize; 3] = std::array::from_fn(|a| {
-            ((reach * self.inv_h[a]).ceil() as usize).clamp(1, self.dims[a])
-        });
-        let lo = |a: usize| c[a].saturating_sub(m[a]);
-        let hi = |a: usize| (c[a] + m[a]).min(self.dims[a] - 1);
+        let reach = reach * (1.0 + 1e-9);
+        let lo_p = [p[0] - reach, p[1] - reach, p[2] - reach];
+        let hi_p = [p[0] + reach, p[1] + reach, p[2] + reach];
+        let (lo_c, hi_c) = (self.cell_of(lo_p), self.cell_of(hi_p));
+        let lo = |a: usize| lo_c[a];
+        let hi = |a: usize| hi_c[a];
         for cz in lo(2)..=hi(2) {
             for cy in lo(1)..=hi(1) {
                 f(self.run(cy, cz, lo(0), hi(0)));

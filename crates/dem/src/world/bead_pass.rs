@@ -24,7 +24,9 @@ pub(super) struct ForceBlock<'a> {
     pub(super) wall_hist: &'a mut [[[f64; 3]; 6]],
     pub(super) wall_touch: &'a mut [u8],
     pub(super) vel: [&'a mut [f64]; 6],
-    pub(super) half_next: &'a mut [[f64; 6]],
+    /// v(t − δt/2), ω(t − δt/2) of the block's beads, overwritten in place with
+    /// v(t + δt/2), ω(t + δt/2) (the pair pass, which reads the neighbours' values, is over).
+    pub(super) half: &'a mut [[f64; 6]],
     pub(super) pos3_next: &'a mut [[f64; 3]],
     /// The block's scratch list of the beads that may be busy, kept from step to step (a
     /// fresh one per step was zeroed and freed at every step: 3 % of the instructions of
@@ -66,21 +68,17 @@ impl ForceCtx<'_> {
         // them without bounds checks: equal lengths are asserted here).
         let n = b.wall_touch.len();
         let range = b.first..b.first + n;
-        let (pos3, half, x_ref) = (
-            &self.pos3[range.clone()],
-            &self.half[range.clone()],
-            &self.x_ref[range.clone()],
-        );
+        let (pos3, x_ref) = (&self.pos3[range.clone()], &self.x_ref[range.clone()]);
         let near_walls = &self.near_walls[range.clone()];
         let in_contact = &self.in_contact[range];
-        assert!(b.wall_hist.len() == n && b.half_next.len() == n && b.pos3_next.len() == n);
+        assert!(b.wall_hist.len() == n && b.half.len() == n && b.pos3_next.len() == n);
         assert!(
             [&bvx, &bvy, &bvz, &bwx, &bwy, &bwz]
                 .iter()
                 .all(|a| a.len() == n)
         );
         let first = b.first;
-        let (half_next, pos3_next) = (b.half_next, b.pos3_next);
+        let (half, pos3_next) = (b.half, b.pos3_next);
         // The kick, drift and checks of bead l, given its force and torque `f` and the
         // deepest wall overlap. Written twice by a macro (a closure was not inlined): for
         // a free bead `f` is the loop-invariant gravity alone, which the compiler folds.
@@ -88,11 +86,11 @@ impl ForceCtx<'_> {
             ($l:expr, $f:expr, $max_wall:expr, $spin_check:expr) => {{
                 let (l, f, max_wall): (usize, [f64; 6], f64) = ($l, $f, $max_wall);
                 let p = pos3[l];
-                let h = &half[l];
+                let h = half[l];
                 let v: [f64; 6] = if INITIAL {
                     [bvx[l], bvy[l], bvz[l], bwx[l], bwy[l], bwz[l]]
                 } else {
-                    kick(h, &f, hv, hw)
+                    kick(&h, &f, hv, hw)
                 };
                 if STORE_VEL {
                     bvx[l] = v[0];
@@ -103,7 +101,7 @@ impl ForceCtx<'_> {
                     bwz[l] = v[5];
                 }
                 let hn = kick(&v, &f, hv, hw);
-                half_next[l] = hn;
+                half[l] = hn;
                 let q = [
                     p[0] + k.dt * hn[0],
                     p[1] + k.dt * hn[1],
@@ -192,6 +190,7 @@ impl ForceCtx<'_> {
                 }
                 let (f, max_wall) = self.bead_forces(
                     b.first + l,
+                    &half[l],
                     contact,
                     near_wall,
                     g6,
@@ -231,6 +230,7 @@ impl ForceCtx<'_> {
     fn bead_forces(
         &self,
         i: usize,
+        h: &[f64; 6],
         contact: bool,
         near_wall: bool,
         g6: [f64; 6],
@@ -284,7 +284,7 @@ impl ForceCtx<'_> {
                 };
                 if dist < k.r {
                     touch |= 1 << wi;
-                    let (fw, tw, delta) = self.wall_contact(i, wi, dist, &mut wall_hist[wi]);
+                    let (fw, tw, delta) = self.wall_contact(h, wi, dist, &mut wall_hist[wi]);
                     for c in 0..3 {
                         f[c] += fw[c];
                         f[3 + c] += tw[c];
@@ -305,18 +305,18 @@ impl ForceCtx<'_> {
         (f, max_wall)
     }
 
-    /// Contact of bead i with wall `wi` at distance `dist` < R from it.
+    /// Contact of a bead with velocity and spin `h` (v(t − δt/2), ω(t − δt/2)) with wall
+    /// `wi` at distance `dist` < R from it.
     #[inline(never)]
     fn wall_contact(
         &self,
-        i: usize,
+        h: &[f64; 6],
         wi: usize,
         dist: f64,
         xi: &mut [f64; 3],
     ) -> ([f64; 3], [f64; 3], f64) {
         let k = &self.k;
         let w = &self.walls;
-        let h = &self.half[i];
         let axis = wi / 2;
         let delta = k.r - dist;
         let mut n = [0.0; 3];

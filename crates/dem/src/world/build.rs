@@ -37,8 +37,8 @@ impl World {
         let [x, y, z] = &self.list_pos;
         self.grid.bin(x, y, z);
         // Stored bead k becomes the k-th of the cell order. Inside a step the look-ahead
-        // buffers are stale, but between steps (`rebuild_neighbours`) they hold x(t + δt)
-        // and v(t + δt/2): they move too. The `in_contact` flags are all clear here.
+        // buffer is stale, but between steps (`rebuild_neighbours`) it holds x(t + δt), and
+        // `half` v(t + δt/2): they move too. The `in_contact` flags are all clear here.
         // Renumbering moves every per-bead array; a bead moves about a skin between two
         // builds, so the order stays nearly as local for a few builds (the results do
         // not depend on the storage order).
@@ -53,7 +53,6 @@ impl World {
                 sc.spawn(|_| permute(&mut self.pos3, order));
                 sc.spawn(|_| permute(&mut self.pos3_next, order));
                 sc.spawn(|_| permute(&mut self.half, order));
-                sc.spawn(|_| permute(&mut self.half_next, order));
                 sc.spawn(|_| permute(&mut self.wall_hist, order));
                 sc.spawn(|_| permute(&mut self.wall_touch, order));
                 sc.spawn(|_| permute(&mut self.id, order));

@@ -90,7 +90,8 @@ impl World {
     }
 
     /// Pair forces of every current particle–particle contact as evaluated by the
-    /// kernel (without updating the history): (i, j, force on i from j) for every
+    /// kernel (without updating the history), from x(t) and the half-step velocities the
+    /// engine holds between steps, v(t + δt/2): (i, j, force on i from j) for every
     /// ordered entry (i, j) of the list (diagnostic for Newton's third law).
     pub fn pair_forces(&self) -> Vec<(usize, usize, [f64; 3])> {
         let ctx = force_ctx!(

@@ -6,8 +6,8 @@
 //! 2. the pair pass (`pair_pass.rs`): every touching pair's force and torque at x(t) from
 //!    v(t − δt/2), ω(t − δt/2) and its tangential history;
 //! 3. the bead pass (`bead_pass.rs`): each bead sums its pairs and the six walls (the
-//!    pistons in closed form), then the kick to v(t), the kick to v(t + δt/2) and the drift
-//!    to x(t + δt).
+//!    pistons in closed form), then the kick to v(t), the kick to v(t + δt/2) (in place of
+//!    v(t − δt/2)) and the drift to x(t + δt).
 //!
 //! The bead state, its construction and its public views are in `state.rs`; what the
 //! step does not need (energies, overlaps, the pair forces for Newton's third law, the
@@ -25,6 +25,9 @@
 /// for the pair pass's `&mut` blocks.
 macro_rules! force_ctx {
     ($w:expr, $walls:expr, $initial:expr, $pair_out:expr, $touching:expr) => {
+        force_ctx!($w, $walls, $initial, $pair_out, $touching, &$w.half)
+    };
+    ($w:expr, $walls:expr, $initial:expr, $pair_out:expr, $touching:expr, $half:expr) => {
         ForceCtx {
             k: $w.k,
             step: $w.step,
@@ -33,7 +36,7 @@ macro_rules! force_ctx {
             store_vel: false,
             id: &$w.id,
             pos3: &$w.pos3,
-            half: &$w.half,
+            half: $half,
             x_ref: &$w.x_ref,
             near_walls: &$w.near_walls,
             start: &$w.list.start,
@@ -111,10 +114,10 @@ pub struct World {
     slot: Vec<u32>,
     /// Positions in storage order as three arrays, for the list build (scratch).
     list_pos: [Vec<f64>; 3],
-    /// v(t − δt/2), ω(t − δt/2): the velocities the contacts at t see.
+    /// v(t − δt/2), ω(t − δt/2): the velocities the contacts at t see, which the bead
+    /// pass overwrites in place with v(t + δt/2), ω(t + δt/2) once the pair pass is over
+    /// (one array instead of two: the step's working set is a third smaller).
     half: Vec<[f64; 6]>,
-    /// v(t + δt/2), ω(t + δt/2), written by the force pass.
-    half_next: Vec<[f64; 6]>,
     /// Tangential history against each of the six walls (m).
     wall_hist: Vec<[[f64; 3]; 6]>,
     /// Bit w set while bead i touches wall w.

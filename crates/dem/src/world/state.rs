@@ -132,7 +132,6 @@ impl World {
             vel,
             id: (0..n as u32).collect(),
             slot: (0..n as u32).collect(),
-            half_next: half.clone(),
             half,
             wall_hist: vec![[[0.0; 3]; 6]; n],
             wall_touch: vec![0; n],

@@ -1,5 +1,5 @@
 //! The step: [`World::advance`] runs steps on the pool; each one swaps in the look-ahead
-//! state, rebuilds the list when needed (`build.rs`), then runs the pair pass
+//! positions, rebuilds the list when needed (`build.rs`), then runs the pair pass
 //! (`pair_pass.rs`) over equal shares of the pairs it tests and the bead pass
 //! (`bead_pass.rs`) over its blocks, in parallel.
 
@@ -53,7 +53,6 @@ impl World {
     /// One step; `store_vel`: also write v(t) (the last step of an `advance`).
     fn step_inner(&mut self, store_vel: bool) -> Result<(), StepError> {
         std::mem::swap(&mut self.pos3, &mut self.pos3_next);
-        std::mem::swap(&mut self.half, &mut self.half_next);
         self.step += 1;
         // A pair outside the list (farther than 2R + s_a + s_b at the build) can touch
         // only once its two beads have moved more than s_a + s_b in all: rebuild when some
@@ -107,42 +106,47 @@ impl World {
             .map(|blocks| blocks.into_iter().filter_map(|b| ctx.run_pairs(b)).next())
             .collect();
         // Pass 2: each bead sums its pairs (in row order) and walls, then kicks and drifts.
+        // v(t) is stored at the last step, and at any step whose pair pass found an error.
+        let store_vel = store_vel || initial || pair_errors.iter().any(Option::is_some);
+        // A context of its own, without `half` (each block has its beads' v(t − δt/2) in
+        // `ForceBlock::half`, which it overwrites).
+        let ctx = ForceCtx {
+            store_vel,
+            ..force_ctx!(
+                self,
+                walls,
+                initial,
+                &self.list.pair_out,
+                &self.list.touching,
+                &[]
+            )
+        };
         let wall_hist_blocks = split_by(&mut self.wall_hist, bounds);
         let wall_touch_blocks = split_by(&mut self.wall_touch, bounds);
-        let half_next_blocks = split_by(&mut self.half_next, bounds);
+        let half_blocks = split_by(&mut self.half, bounds);
         let vel_blocks = split_each(&mut self.vel_store, bounds);
         let pos3_next_blocks = split_by(&mut self.pos3_next, bounds);
         self.maybe.resize_with(bounds.len() - 1, Vec::new);
         let blocks: Vec<ForceBlock> = wall_hist_blocks
             .into_iter()
             .zip(wall_touch_blocks)
-            .zip(half_next_blocks)
+            .zip(half_blocks)
             .zip(vel_blocks)
             .zip(pos3_next_blocks)
             .zip(self.maybe.iter_mut())
             .enumerate()
             .map(
-                |(bi, (((((wall_hist, wall_touch), half_next), vel), pos3_next), maybe))| {
-                    ForceBlock {
-                        first: bounds[bi],
-                        wall_hist,
-                        wall_touch,
-                        vel,
-                        half_next,
-                        pos3_next,
-                        maybe,
-                    }
+                |(bi, (((((wall_hist, wall_touch), half), vel), pos3_next), maybe))| ForceBlock {
+                    first: bounds[bi],
+                    wall_hist,
+                    wall_touch,
+                    vel,
+                    half,
+                    pos3_next,
+                    maybe,
                 },
             )
             .collect();
-        // v(t) is stored at the last step, and at any step whose pair pass found an error.
-        let store_vel = store_vel || initial || pair_errors.iter().any(Option::is_some);
-        let ctx = ForceCtx {
-            pair_out: &self.list.pair_out,
-            touching: &self.list.touching,
-            store_vel,
-            ..ctx
-        };
         let outs: Vec<BlockOut> = blocks
             .into_par_iter()
             .map(|b| match (ctx.initial, ctx.store_vel) {
