@@ -12,7 +12,8 @@ use std::io::Write;
 use std::time::Instant;
 
 use granclust_analysis::{
-    CriteriaAccumulator, CriteriaConfig, Walls, voronoi_volumes, voronoi_volumes_meshless,
+    CriteriaAccumulator, CriteriaConfig, Walls, caged_fraction, caged_fraction_prefiltered,
+    voronoi_volumes, voronoi_volumes_meshless,
 };
 
 /// Frames timed (different seeds).
@@ -81,6 +82,61 @@ fn time_file(path: &str) {
     println!("worst relative difference clipped vs meshless {worst:e}");
 }
 
+/// `--caging FILE.txt`: the caging criterion of one frame read from a voro++ input file (id x
+/// y z in mm, walls at rest, the box of `voro++ -20 20 -15 15 -15 15`): the pre-filtered pass
+/// of the runs (`caged_fraction_prefiltered`) and every cell (`voronoi_volumes`, then the
+/// count), the fastest of 7 on 1 and on 2 threads, for interleaving with voro++ on the file.
+fn time_caging(path: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
+    for line in text.lines() {
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        x.push(v[1] * 1e-3);
+        y.push(v[2] * 1e-3);
+        z.push(v[3] * 1e-3);
+    }
+    let r = vec![5e-4; x.len()];
+    let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
+    let f = granclust_analysis::Frame {
+        time: 0.0,
+        x: &x,
+        y: &y,
+        z: &z,
+        radius: &r,
+        walls,
+    };
+    let every = caged_fraction(&f, &voronoi_volumes(&f).unwrap(), 0.285);
+    let filtered = caged_fraction_prefiltered(&f, 0.285).unwrap();
+    assert_eq!(every, filtered, "the pre-filter changed the caged fraction");
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for (name, which) in [("caging prefiltered", 0), ("caging every cell", 1)] {
+            let best = pool.install(|| {
+                (0..7)
+                    .map(|_| {
+                        let t0 = Instant::now();
+                        if which == 0 {
+                            std::hint::black_box(caged_fraction_prefiltered(&f, 0.285).unwrap());
+                        } else {
+                            let v = voronoi_volumes(&f).unwrap();
+                            std::hint::black_box(caged_fraction(&f, &v, 0.285));
+                        }
+                        t0.elapsed().as_secs_f64()
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            });
+            println!("{name} threads {threads} {:.1} ms", 1e3 * best);
+        }
+    }
+    println!("caged fraction {every}");
+}
+
 /// `--repeat meshless|clipped THREADS FILE REPS`: only the tessellations, for `perf stat`.
 fn repeat(args: &[String]) {
     let text = std::fs::read_to_string(&args[4]).unwrap();
@@ -132,6 +188,9 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.get(1).map(String::as_str) == Some("--repeat") {
         return repeat(&args);
+    }
+    if std::env::args().nth(1).as_deref() == Some("--caging") {
+        return time_caging(&std::env::args().nth(2).unwrap());
     }
     if std::env::args().nth(1).as_deref() == Some("--frame") {
         return time_file(&std::env::args().nth(2).unwrap());
