@@ -26,9 +26,8 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// `--frame FILE.txt`: times one frame read from a voro++ input file (id x y z in mm), 3 times on
-/// 1 and on 2 threads, for interleaving with voro++ runs on the same file.
-fn time_file(path: &str) {
+/// The points of a voro++ input file (id x y z in mm) in metres, with 0.5 mm radii.
+fn read_points(path: &str) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let text = std::fs::read_to_string(path).unwrap();
     let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
     for line in text.lines() {
@@ -41,15 +40,32 @@ fn time_file(path: &str) {
         z.push(v[3] * 1e-3);
     }
     let r = vec![5e-4; x.len()];
+    (x, y, z, r)
+}
+
+/// A frame of those points in the cell at rest (the box of `voro++ -20 20 -15 15 -15 15`).
+fn frame<'a>(
+    x: &'a [f64],
+    y: &'a [f64],
+    z: &'a [f64],
+    r: &'a [f64],
+) -> granclust_analysis::Frame<'a> {
     let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
-    let f = granclust_analysis::Frame {
+    granclust_analysis::Frame {
         time: 0.0,
-        x: &x,
-        y: &y,
-        z: &z,
-        radius: &r,
+        x,
+        y,
+        z,
+        radius: r,
         walls,
-    };
+    }
+}
+
+/// `--frame FILE.txt`: times one frame read from a voro++ input file (id x y z in mm), 3 times on
+/// 1 and on 2 threads, for interleaving with voro++ runs on the same file.
+fn time_file(path: &str) {
+    let (x, y, z, r) = read_points(path);
+    let f = frame(&x, &y, &z, &r);
     let a = voronoi_volumes(&f).unwrap();
     let b = voronoi_volumes_meshless(&f).unwrap();
     let worst = a
@@ -87,27 +103,8 @@ fn time_file(path: &str) {
 /// of the runs (`caged_fraction_prefiltered`) and every cell (`voronoi_volumes`, then the
 /// count), the fastest of 7 on 1 and on 2 threads, for interleaving with voro++ on the file.
 fn time_caging(path: &str) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
-    for line in text.lines() {
-        let v: Vec<f64> = line
-            .split_whitespace()
-            .map(|s| s.parse().unwrap())
-            .collect();
-        x.push(v[1] * 1e-3);
-        y.push(v[2] * 1e-3);
-        z.push(v[3] * 1e-3);
-    }
-    let r = vec![5e-4; x.len()];
-    let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
-    let f = granclust_analysis::Frame {
-        time: 0.0,
-        x: &x,
-        y: &y,
-        z: &z,
-        radius: &r,
-        walls,
-    };
+    let (x, y, z, r) = read_points(path);
+    let f = frame(&x, &y, &z, &r);
     let every = caged_fraction(&f, &voronoi_volumes(&f).unwrap(), 0.285);
     let filtered = caged_fraction_prefiltered(&f, 0.285).unwrap();
     assert_eq!(every, filtered, "the pre-filter changed the caged fraction");
@@ -139,27 +136,8 @@ fn time_caging(path: &str) {
 
 /// `--repeat meshless|clipped THREADS FILE REPS`: only the tessellations, for `perf stat`.
 fn repeat(args: &[String]) {
-    let text = std::fs::read_to_string(&args[4]).unwrap();
-    let (mut x, mut y, mut z) = (vec![], vec![], vec![]);
-    for line in text.lines() {
-        let v: Vec<f64> = line
-            .split_whitespace()
-            .map(|s| s.parse().unwrap())
-            .collect();
-        x.push(v[1] * 1e-3);
-        y.push(v[2] * 1e-3);
-        z.push(v[3] * 1e-3);
-    }
-    let r = vec![5e-4; x.len()];
-    let walls = Walls::piston_law(0.0, granclust_cell::CELL_M, 0.0, 15.0, 0.0);
-    let f = granclust_analysis::Frame {
-        time: 0.0,
-        x: &x,
-        y: &y,
-        z: &z,
-        radius: &r,
-        walls,
-    };
+    let (x, y, z, r) = read_points(&args[4]);
+    let f = frame(&x, &y, &z, &r);
     let threads: usize = args[3].parse().unwrap();
     let reps: usize = args[5].parse().unwrap();
     let pool = rayon::ThreadPoolBuilder::new()

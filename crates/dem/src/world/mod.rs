@@ -144,8 +144,8 @@ pub struct World {
     /// [`build::SKIN_WIDE`] times it.
     skin: Vec<f64>,
     /// Which walls bead i may touch before the next list build (a bead moves less than
-    /// the skin between builds): bit 0, a fixed wall (y or z): it was within R + skin of
-    /// one at the last build; bit 1, a piston: it was within R + skin of the band that
+    /// its own skin s between builds): bit 0, a fixed wall (y or z): it was within R + s
+    /// of one at the last build; bit 1, a piston: it was within R + s of the band that
     /// the piston sweeps over a period. A bead with neither bit, no touching pair and no
     /// wall contact at the last step is free: the bead pass tests no distance for it.
     near_walls: Vec<u8>,
