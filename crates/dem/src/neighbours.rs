@@ -141,12 +141,10 @@ impl CellGrid {
         let reach = reach * (1.0 + 1e-9);
         let lo_p = [p[0] - reach, p[1] - reach, p[2] - reach];
         let hi_p = [p[0] + reach, p[1] + reach, p[2] + reach];
-        let (lo_c, hi_c) = (self.cell_of(lo_p), self.cell_of(hi_p));
-        let lo = |a: usize| lo_c[a];
-        let hi = |a: usize| hi_c[a];
-        for cz in lo(2)..=hi(2) {
-            for cy in lo(1)..=hi(1) {
-                f(self.run(cy, cz, lo(0), hi(0)));
+        let (lo, hi) = (self.cell_of(lo_p), self.cell_of(hi_p));
+        for cz in lo[2]..=hi[2] {
+            for cy in lo[1]..=hi[1] {
+                f(self.run(cy, cz, lo[0], hi[0]));
             }
         }
     }

@@ -780,17 +780,23 @@ impl Gp {
 mod tests {
     use super::*;
 
-    fn check_gradient(extra: &[f64]) {
-        let x: Vec<f64> = vec![0.1, 0.2, 0.5, 0.9, 0.3, 0.7, 0.8, 0.1, 0.6, 0.4];
-        let y = vec![0.3, -1.0, 0.5, 1.2, -0.4];
-        let obj = Objective {
-            x: &x,
-            y: &y,
+    /// Five points in 2-D and their values, the data of the objective tests below.
+    const X: [f64; 10] = [0.1, 0.2, 0.5, 0.9, 0.3, 0.7, 0.8, 0.1, 0.6, 0.4];
+    const Y: [f64; 5] = [0.3, -1.0, 0.5, 1.2, -0.4];
+
+    fn objective(extra: &[f64]) -> Objective<'_> {
+        Objective {
+            x: &X,
+            y: &Y,
             n: 5,
             d: 2,
             noise_prior: Some((-3.0, 1.0)),
             extra,
-        };
+        }
+    }
+
+    fn check_gradient(extra: &[f64]) {
+        let obj = objective(extra);
         let theta = vec![-0.7, 0.2, 0.3, -2.5];
         let (_, g) = obj.eval(&theta).unwrap();
         for p in 0..4 {
@@ -820,22 +826,12 @@ mod tests {
 
     #[test]
     fn known_errors_change_the_objective_and_zero_errors_do_not() {
-        let x: Vec<f64> = vec![0.1, 0.2, 0.5, 0.9, 0.3, 0.7, 0.8, 0.1, 0.6, 0.4];
-        let y = vec![0.3, -1.0, 0.5, 1.2, -0.4];
-        let obj = |extra| Objective {
-            x: &x,
-            y: &y,
-            n: 5,
-            d: 2,
-            noise_prior: Some((-3.0, 1.0)),
-            extra,
-        };
         let theta = vec![-0.7, 0.2, 0.3, -2.5];
-        let none = obj(&[]).eval(&theta).unwrap();
-        let zeros = obj(&[0.0; 5]).eval(&theta).unwrap();
+        let none = objective(&[]).eval(&theta).unwrap();
+        let zeros = objective(&[0.0; 5]).eval(&theta).unwrap();
         assert_eq!(none.0.to_bits(), zeros.0.to_bits());
         assert_eq!(none.1, zeros.1);
-        let some = obj(&[0.0, 0.0, 0.5, 0.0, 0.0]).eval(&theta).unwrap();
+        let some = objective(&[0.0, 0.0, 0.5, 0.0, 0.0]).eval(&theta).unwrap();
         assert!((some.0 - none.0).abs() > 1e-3);
     }
 

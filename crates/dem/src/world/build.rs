@@ -5,9 +5,9 @@ use super::World;
 use super::max_nan;
 
 /// A bead's skin at a list build is its speed times this many steps (docs/benchmarks.md,
-/// "Figures behind the engine's constants"): a bead in free flight then reaches its skin after about as
-/// many steps, whatever its speed, so that the few fast beads near the pistons no longer
-/// set the interval between builds for all the others.
+/// "Figures behind the engine's constants"): a bead in free flight then reaches its skin
+/// after about as many steps, whatever its speed, so that the few fast beads near the
+/// pistons no longer set the interval between builds for all the others.
 pub(super) const SKIN_STEPS: f64 = 200.0;
 
 /// The largest skin, in base skins (half the configured skin): a wider bead searches more

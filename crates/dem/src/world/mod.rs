@@ -116,7 +116,7 @@ pub struct World {
     list_pos: [Vec<f64>; 3],
     /// v(t − δt/2), ω(t − δt/2): the velocities the contacts at t see, which the bead
     /// pass overwrites in place with v(t + δt/2), ω(t + δt/2) once the pair pass is over
-    /// (one array instead of two: the step's working set is a third smaller).
+    /// (one array instead of two: 48 of the 176 bytes a bead the step read or wrote).
     half: Vec<[f64; 6]>,
     /// Tangential history against each of the six walls (m).
     wall_hist: Vec<[[f64; 3]; 6]>,
@@ -137,7 +137,7 @@ pub struct World {
     list: VerletList,
     grid: CellGrid,
     /// Each bead's position at the last list build and 1/s², s its skin then: the bead
-    /// pass measures the displacement and its share of the skin from one cache line.
+    /// pass measures the displacement and its share of the skin from one 32-byte entry.
     x_ref: Vec<[f64; 4]>,
     /// Each bead's skin s (m) at the last list build, storage order: its speed times
     /// [`build::SKIN_STEPS`] steps, between the base skin (half the configured skin) and
