@@ -160,6 +160,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     "rebuilds": world.rebuild_count(), "particle_steps_per_second": rate,
                     "load_average": load, "host_cpu_percent": share,
                     "from": from, "contacts": world.contact_count(),
+                    // Each thread's share of the pair pass and each block of the bead
+                    // pass, seconds from the pass's start to the share's end, summed
+                    // since the world was made (the warm-up included): how even the load
+                    // balance keeps them (zeros on one thread).
+                    "share_seconds": world.share_seconds(),
                 })
             );
         } else {

@@ -47,6 +47,20 @@ fn report(label: &str, w: &World, steps: u64, wall: f64) {
         w.contact_count(),
         (0..w.len()).map(|i| w.neighbours(i).len()).sum::<usize>() as f64 / w.len() as f64
     );
+    let s = w.share_seconds();
+    if s.pairs.len() > 1 {
+        let show = |v: &[f64]| {
+            v.iter()
+                .map(|t| format!("{t:.3}"))
+                .collect::<Vec<_>>()
+                .join(" / ")
+        };
+        println!(
+            "  seconds of work per share since the state was loaded: pair pass {} s, bead pass {} s",
+            show(&s.pairs),
+            show(&s.beads)
+        );
+    }
 }
 
 /// Writes the state in the format of [`granclust_dem::state_file`].

@@ -30,4 +30,4 @@ pub use config::{Cell, DEFAULT_SEED, DtChoice, Material, PistonMotion, SimConfig
 pub use contact::{ContactLaw, PairConstants};
 pub use error::{ConfigError, StepError};
 pub use state_file::{BeadState, StateFileError, read_state, write_state};
-pub use world::World;
+pub use world::{ShareSeconds, World};

@@ -1,14 +1,19 @@
 //! The state a caller sees does not depend on how the steps were grouped, nor on the
 //! Verlet skin: the engine writes x(t) and v(t) into their public arrays only at the
 //! end of each `advance`, and a list rebuild changes which pairs are scanned, never
-//! which ones touch.
+//! which ones touch; nor on where the load balance cuts the threads' shares
+//! (`world/balance.rs`).
 
 use granclust_dem::{SimConfig, World};
 
 fn world(skin_diameters: f64) -> World {
+    world_on(skin_diameters, 2)
+}
+
+fn world_on(skin_diameters: f64, threads: usize) -> World {
     // A dense enough cell that pairs touch within a few hundred steps.
     let mut c = SimConfig::vipgran(2000, 0.005, std::f64::consts::PI);
-    c.threads = 2;
+    c.threads = threads;
     c.skin_diameters = skin_diameters;
     World::new(c.validate().expect("valid config")).expect("inserted")
 }
@@ -205,4 +210,26 @@ fn beads_meeting_from_beyond_the_list_cutoff_collide_as_with_a_list_built_every_
     // They collided and rebounded (e = 0.85).
     assert!(lazy.vx()[1] < -0.4 && lazy.vx()[2] > 0.4, "{:?}", lazy.vx());
     assert!(lazy.rebuild_count() < eager.rebuild_count());
+}
+
+/// Three threads, whose shares move every 16 steps with the clock, against one thread
+/// (one share, never moved): the same state bit for bit after 1500 steps.
+#[test]
+fn balanced_shares_change_no_bit() {
+    let mut balanced = world_on(0.4, 3);
+    let mut single = world_on(0.4, 1);
+    balanced.advance(1500).expect("stable");
+    single.advance(1500).expect("stable");
+    assert!(single.contact_count() > 0, "the test needs contacts");
+    assert_eq!(snapshot(&balanced), snapshot(&single));
+    assert_eq!(balanced.contacts_opened(), single.contacts_opened());
+    // Every share of the three-thread world worked and was timed; one thread reads no clock.
+    let s = balanced.share_seconds();
+    assert_eq!((s.pairs.len(), s.beads.len()), (3, 3));
+    assert!(s.pairs.iter().chain(&s.beads).all(|t| *t > 0.0), "{s:?}");
+    let one = single.share_seconds();
+    assert!(
+        one.pairs.iter().chain(&one.beads).all(|t| *t == 0.0),
+        "{one:?}"
+    );
 }

@@ -18,7 +18,7 @@ pub(super) const SKIN_WIDE: f64 = 3.0;
 /// Blocks of beads per worker thread in the parallel loops. One block per thread keeps
 /// each thread on the same part of the arrays at every step (its own cache): the fastest
 /// count measured (docs/benchmarks.md, "Figures behind the engine's constants").
-const BLOCKS_PER_THREAD: usize = 1;
+pub(super) const BLOCKS_PER_THREAD: usize = 1;
 
 /// The storage is renumbered in cell order at every `RENUMBER_EVERY`-th list build: the
 /// renumbering copies about 2 MB at N = 5643, and one build in 16 was the fastest measured
@@ -26,6 +26,26 @@ const BLOCKS_PER_THREAD: usize = 1;
 const RENUMBER_EVERY: u64 = 16;
 
 impl World {
+    /// The bead pass's blocks: bounds in storage order that cut the beads plus their list
+    /// entries (a first measure of a bead's work) at the balance's fractions
+    /// (`balance.rs`), which the measured times then move.
+    pub(super) fn bead_blocks(&self) -> Vec<usize> {
+        let n = self.len();
+        let cut = &self.balance.beads.cut;
+        let total = n + self.list.j.len();
+        let mut blocks = vec![0usize];
+        let mut i = 0usize;
+        for &c in &cut[1..cut.len() - 1] {
+            let target = ((c * total as f64).round() as usize).min(total);
+            while i < n && i + self.list.start[i] as usize <= target {
+                i += 1;
+            }
+            blocks.push(i.max(*blocks.last().unwrap_or(&0)));
+        }
+        blocks.push(n);
+        blocks
+    }
+
     /// Bins the beads, renumbers the storage in cell order (at one build in
     /// [`RENUMBER_EVERY`]), and builds the list.
     pub(super) fn rebuild(&mut self) {
@@ -121,21 +141,8 @@ impl World {
             let far_pistons = p[0] - lo_max > reach_piston && hi_min - p[0] > reach_piston;
             *flag = u8::from(!far_fixed) | (u8::from(!far_pistons) << 1);
         }
-        // Blocks balanced on beads + list entries.
-        let n = self.len();
-        let nb = (self.setup.threads() * BLOCKS_PER_THREAD).clamp(1, n.max(1));
-        let total = n + self.list.j.len();
-        let mut blocks = vec![0usize];
-        let mut i = 0usize;
-        for b in 1..nb {
-            let target = total * b / nb;
-            while i < n && i + self.list.start[i] as usize <= target {
-                i += 1;
-            }
-            blocks.push(i.max(*blocks.last().unwrap_or(&0)));
-        }
-        blocks.push(n);
-        self.blocks = blocks;
+        self.blocks = self.bead_blocks();
+        let nb = self.blocks.len() - 1;
         // The pair pass has blocks of its own, of equal numbers of pairs (a pair's work
         // does not depend on which block holds it), each sorted by gap.
         let pairs = self.list.pairs.len();

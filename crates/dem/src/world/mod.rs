@@ -51,6 +51,7 @@ macro_rules! force_ctx {
     };
 }
 
+mod balance;
 mod bead_pass;
 mod build;
 mod diagnostics;
@@ -78,6 +79,16 @@ pub const WALL_NAMES: [&str; 6] = [
     "wall z-",
     "wall z+",
 ];
+
+/// When each share of the two passes ended, [`World::share_seconds`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ShareSeconds {
+    /// Each thread's share of the pair pass: seconds from the pass's start to the
+    /// share's end, summed over the steps.
+    pub pairs: Vec<f64>,
+    /// The same for each block of the bead pass.
+    pub beads: Vec<f64>,
+}
 
 /// The simulated cell: beads, walls, neighbour list and contact history.
 pub struct World {
@@ -149,7 +160,10 @@ pub struct World {
     /// the piston sweeps over a period. A bead with neither bit, no touching pair and no
     /// wall contact at the last step is free: the bead pass tests no distance for it.
     near_walls: Vec<u8>,
+    /// The bead pass's blocks (bounds in storage order), cut at the balance's fractions.
     blocks: Vec<usize>,
+    /// The shares of the two passes, moved by their measured times.
+    balance: balance::Balance,
     /// Each block's scratch of the bead pass (`ForceBlock::maybe`).
     maybe: Vec<Vec<u32>>,
     /// The pairs that the pair pass tests, [`VerletList::checked_bounds`] of `checked`:

@@ -3,7 +3,7 @@
 
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
-use super::{Kernel, SPHERE_INERTIA_FACTOR, WallState, World};
+use super::{Kernel, SPHERE_INERTIA_FACTOR, ShareSeconds, WallState, World};
 use crate::config::{SimSetup, piston_positions, piston_velocities, wall_positions};
 use crate::error::ConfigError;
 use crate::insertion::insert;
@@ -144,6 +144,10 @@ impl World {
             skin: vec![0.5 * skin; n],
             near_walls: vec![3; n],
             blocks: Vec::new(),
+            balance: super::balance::Balance::new(
+                threads,
+                (threads * super::build::BLOCKS_PER_THREAD).clamp(1, n.max(1)),
+            ),
             maybe: Vec::new(),
             up_blocks: Vec::new(),
             checked: usize::MAX,
@@ -307,6 +311,17 @@ impl World {
     /// Number of Verlet-list builds so far (including the initial one).
     pub fn rebuild_count(&self) -> u64 {
         self.rebuilds
+    }
+
+    /// For each thread's share of the pair pass and each block of the bead pass, the
+    /// seconds from the start of the pass to the end of the share, summed over the steps
+    /// since the world was made (measured with more than one thread only; zeros
+    /// otherwise): how even the balance (`balance.rs`) keeps them.
+    pub fn share_seconds(&self) -> ShareSeconds {
+        ShareSeconds {
+            pairs: self.balance.pairs.totals().to_vec(),
+            beads: self.balance.beads.totals().to_vec(),
+        }
     }
 
     /// Forces the Verlet list to be rebuilt now (tests).

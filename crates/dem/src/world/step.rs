@@ -1,10 +1,14 @@
 //! The step: [`World::advance`] runs steps on the pool; each one swaps in the look-ahead
 //! positions, rebuilds the list when needed (`build.rs`), then runs the pair pass
 //! (`pair_pass.rs`) over equal shares of the pairs it tests and the bead pass
-//! (`bead_pass.rs`) over its blocks, in parallel.
+//! (`bead_pass.rs`) over its blocks, in parallel; the shares of both passes follow their
+//! measured times (`balance.rs`).
+
+use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::balance::WINDOW;
 use super::bead_pass::{BlockOut, ForceBlock};
 use super::pair_pass::PairBlock;
 use super::{ForceCtx, World, max_nan};
@@ -80,11 +84,14 @@ impl World {
         let ctx = force_ctx!(self, walls, initial, &[], &[]);
         // Pass 1: every touching pair once (body a = the lower id), among the pairs that
         // may touch. The tested pairs (those of the leading bins of every block) are
-        // shared out in equal counts, in pair order: thread t takes the pieces
-        // `cuts[..]` between its share's bounds (a pair's work is its own, so how the
-        // pairs are shared changes no result).
+        // shared out in pair order, in the counts the balance sets: thread t takes the
+        // pieces `cuts[..]` between its share's bounds (a pair's work is its own, so how
+        // the pairs are shared changes no result).
         let threads = self.setup.threads().max(1);
-        let cuts = share_tested(pair_bounds, threads);
+        let cuts = share_tested(pair_bounds, &self.balance.pairs.cut);
+        // The shares' times steer the balance (`balance.rs`); one thread has nothing to
+        // balance and reads no clock.
+        let timed = threads > 1;
         let mut pieces: Vec<Vec<PairBlock>> = (0..threads).map(|_| Vec::new()).collect();
         for (bi, ((hist, pair_out), touching)) in split_by(&mut self.list.hist, &cuts.bounds)
             .into_iter()
@@ -101,10 +108,14 @@ impl World {
                 });
             }
         }
-        let pair_errors: Vec<Option<StepError>> = pieces
+        let fork = timed.then(Instant::now);
+        let (pair_errors, pair_times): (Vec<Option<StepError>>, Vec<f64>) = pieces
             .into_par_iter()
-            .map(|blocks| blocks.into_iter().filter_map(|b| ctx.run_pairs(b)).next())
-            .collect();
+            .map(|blocks| {
+                let e = blocks.into_iter().filter_map(|b| ctx.run_pairs(b)).next();
+                (e, since(fork))
+            })
+            .unzip();
         // Pass 2: each bead sums its pairs (in row order) and walls, then kicks and drifts.
         // v(t) is stored at the last step, and at any step whose pair pass found an error.
         let store_vel = store_vel || initial || pair_errors.iter().any(Option::is_some);
@@ -147,14 +158,29 @@ impl World {
                 },
             )
             .collect();
-        let outs: Vec<BlockOut> = blocks
+        let fork = timed.then(Instant::now);
+        let (outs, bead_times): (Vec<BlockOut>, Vec<f64>) = blocks
             .into_par_iter()
-            .map(|b| match (ctx.initial, ctx.store_vel) {
-                (false, false) => ctx.run_block::<false, false>(b),
-                (false, true) => ctx.run_block::<false, true>(b),
-                (true, _) => ctx.run_block::<true, true>(b),
+            .map(|b| {
+                let out = match (ctx.initial, ctx.store_vel) {
+                    (false, false) => ctx.run_block::<false, false>(b),
+                    (false, true) => ctx.run_block::<false, true>(b),
+                    (true, _) => ctx.run_block::<true, true>(b),
+                };
+                (out, since(fork))
             })
-            .collect();
+            .unzip();
+        if timed {
+            self.balance.pairs.add(&pair_times);
+            self.balance.beads.add(&bead_times);
+            self.balance.steps += 1;
+            if self.balance.steps >= WINDOW {
+                self.balance.steps = 0;
+                self.balance.pairs.rebalance();
+                self.balance.beads.rebalance();
+                self.blocks = self.bead_blocks();
+            }
+        }
         self.next_ratio2 = outs.iter().fold(0.0, |m, o| max_nan(m, o.max_ratio2));
         let first_pair_error = pair_errors.into_iter().flatten().next();
         match first_pair_error.or_else(|| outs.into_iter().find_map(|o| o.error)) {
@@ -164,45 +190,98 @@ impl World {
     }
 }
 
-/// The tested pairs of the pair pass shared out among `threads`: `bounds` cut the pair
-/// arrays into pieces (ascending, first 0, last the pair count); `thread[k]` is the thread
-/// that tests piece k, `None` for an untested piece.
-struct Shares {
+/// Seconds from `fork` (the start of a parallel pass) to now; 0 without a clock. A share
+/// is timed from the fork, not from its own start: what the balance should even out is
+/// when the shares end, and the share that a worker thread takes from the pool starts
+/// that thread's wake-up later.
+fn since(fork: Option<Instant>) -> f64 {
+    fork.map_or(0.0, |f| f.elapsed().as_secs_f64())
+}
+
+/// The tested pairs of the pair pass cut among the threads: `bounds` cut the pair arrays
+/// into pieces (ascending, first 0, last the pair count); `thread[k]` is the thread that
+/// tests piece k, `None` for an untested piece.
+struct Pieces {
     bounds: Vec<usize>,
     thread: Vec<Option<usize>>,
 }
 
 /// Cuts the tested ranges `[s0, e0, s1, e1, …]` (the untested pairs between them; the last
-/// one, up to the pair count, is `pair_count − e_last`) into `threads` shares of equal
-/// counts (within one pair), in pair order.
-fn share_tested(checked: &[usize], threads: usize) -> Shares {
+/// one, up to the pair count, is `pair_count − e_last`) into one share per thread, in pair
+/// order: thread t tests the tested pairs from fraction `cut[t]` to `cut[t + 1]` of their
+/// count (`cut` from [`Balance`](super::balance::Shares), 0 … 1).
+fn share_tested(checked: &[usize], cut: &[f64]) -> Pieces {
+    let threads = cut.len().saturating_sub(1).max(1);
     let ranges: Vec<[usize; 2]> = checked.chunks(2).map(|c| [c[0], c[1]]).collect();
     let total: usize = ranges.iter().map(|r| r[1] - r[0]).sum();
+    // ends[t]: the tested pairs before share t + 1 starts (the last share ends at total).
+    let ends: Vec<usize> = (1..=threads)
+        .map(|t| match cut.get(t) {
+            Some(&c) if t < threads => ((c * total as f64).round() as usize).min(total),
+            _ => total,
+        })
+        .collect();
     let mut bounds = vec![0usize];
     let mut thread = Vec::new();
-    // The k-th tested pair (in pair order) goes to thread ⌊k·threads / total⌋.
-    let mut seen = 0usize;
     let push = |end: usize, owner: Option<usize>, bounds: &mut Vec<usize>, thread: &mut Vec<_>| {
         if end > *bounds.last().unwrap_or(&0) {
             bounds.push(end);
             thread.push(owner);
         }
     };
+    let (mut seen, mut t) = (0usize, 0usize);
     for r in &ranges {
         push(r[0], None, &mut bounds, &mut thread);
         let mut at = r[0];
         while at < r[1] {
-            let t = (seen * threads)
-                .checked_div(total)
-                .unwrap_or(0)
-                .min(threads - 1);
-            // The last tested pair of thread t is the one before share t + 1 starts.
-            let next_share = ((t + 1) * total).div_ceil(threads);
-            let end = (at + next_share.saturating_sub(seen)).min(r[1]).max(at + 1);
+            // The first share that has not had all its pairs (the last one always has
+            // room while pairs remain: its end is total).
+            while t + 1 < threads && seen >= ends[t] {
+                t += 1;
+            }
+            let end = (at + ends[t].saturating_sub(seen)).min(r[1]).max(at + 1);
             seen += end - at;
             push(end, Some(t), &mut bounds, &mut thread);
             at = end;
         }
     }
-    Shares { bounds, thread }
+    Pieces { bounds, thread }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every tested pair goes to exactly one thread, in order, with the counts the cuts
+    /// give; the untested pairs to none.
+    #[test]
+    fn share_tested_follows_the_cuts() {
+        // Tested: 0..10, 20..30, 40..45 (25 pairs); untested 10..20, 30..40.
+        let checked = [0, 10, 20, 30, 40, 45];
+        let p = share_tested(&checked, &[0.0, 0.6, 1.0]);
+        let mut counts = [0usize; 2];
+        let mut last = 0;
+        for (w, owner) in p.bounds.windows(2).zip(&p.thread) {
+            match owner {
+                Some(t) => {
+                    assert!(*t >= last, "shares in pair order");
+                    last = *t;
+                    counts[*t] += w[1] - w[0];
+                    assert!(checked.chunks(2).any(|c| c[0] <= w[0] && w[1] <= c[1]));
+                }
+                None => assert!(checked.chunks(2).all(|c| w[1] <= c[0] || c[1] <= w[0])),
+            }
+        }
+        assert_eq!(counts, [15, 10]);
+        assert_eq!(*p.bounds.last().unwrap(), 45);
+        // Equal cuts among three threads of 25 pairs: 8, 9, 8 (rounding of 8.33, 16.67).
+        let p = share_tested(&checked, &[0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0]);
+        let mut counts = [0usize; 3];
+        for (w, owner) in p.bounds.windows(2).zip(&p.thread) {
+            if let Some(t) = owner {
+                counts[*t] += w[1] - w[0];
+            }
+        }
+        assert_eq!(counts, [8, 9, 8]);
+    }
 }
