@@ -131,10 +131,18 @@ fn time_caging(path: &str) {
             println!("{name} threads {threads} {:.1} ms", 1e3 * best);
         }
     }
-    println!("caged fraction {every}");
+    let built = granclust_analysis::clipped_cell::clipped_volumes_cageable(&f, 0.285)
+        .iter()
+        .filter(|v| !v.is_nan())
+        .count();
+    println!(
+        "caged fraction {every}; cells built by the pre-filtered pass {built} of {}",
+        x.len()
+    );
 }
 
-/// `--repeat meshless|clipped THREADS FILE REPS`: only the tessellations, for `perf stat`.
+/// `--repeat meshless|clipped|caging THREADS FILE REPS`: only the tessellations (or, `caging`,
+/// the pre-filtered caging criterion of the runs), for `perf stat`.
 fn repeat(args: &[String]) {
     let (x, y, z, r) = read_points(&args[4]);
     let f = frame(&x, &y, &z, &r);
@@ -149,6 +157,8 @@ fn repeat(args: &[String]) {
         for _ in 0..reps {
             if args[2] == "meshless" {
                 std::hint::black_box(voronoi_volumes_meshless(&f).unwrap());
+            } else if args[2] == "caging" {
+                std::hint::black_box(caged_fraction_prefiltered(&f, 0.285).unwrap());
             } else {
                 std::hint::black_box(voronoi_volumes(&f).unwrap());
             }

@@ -408,6 +408,16 @@ impl Grid {
         })
     }
 
+    /// The squared distance along axis `a` from point `g` to the slab of grid cells `k`,
+    /// the slab widened by 1e-6 of a grid step (far beyond the round-off of a cell index).
+    fn gap2(&self, g: [f64; 3], a: usize, k: usize) -> f64 {
+        let slack = 1e-6 * self.h[a];
+        let lo = self.lo[a] + k as f64 * self.h[a] - slack;
+        let hi = self.lo[a] + (k + 1) as f64 * self.h[a] + slack;
+        let gap = (lo - g[a]).max(g[a] - hi).max(0.0);
+        gap * gap
+    }
+
     fn cell_of(&self, p: [f64; 3]) -> usize {
         let c = self.coord(p);
         (c[0] * self.n[1] + c[1]) * self.n[2] + c[2]
@@ -424,12 +434,11 @@ pub(crate) fn clipped_volumes(frame: &Frame) -> Vec<f64> {
 }
 
 /// The Voronoi cell volumes of the beads that could be caged at `threshold`, NaN for the others:
-/// a bead whose ball of radius ρ = min(half the distance to its nearest neighbour, the distance
-/// to the nearest wall) holds at least V_bead/threshold lies in a cell at least that large
-/// (the cell contains that ball), so its local packing fraction is at most `threshold` and it
-/// is not caged, whatever its cell. Those beads get no cell. The volumes computed are bit for
-/// bit those of [`clipped_volumes`] (each cell is independent of the others).
-pub(crate) fn clipped_volumes_cageable(frame: &Frame, threshold: f64) -> Vec<f64> {
+/// the beads whose cell is shown to hold more than V_bead/threshold without building it
+/// ([`surely_uncaged`]) have a local packing fraction of at most `threshold` and are not
+/// caged, whatever their cell; they get no cell. The volumes computed are bit for bit those
+/// of [`clipped_volumes`] (each cell is independent of the others).
+pub fn clipped_volumes_cageable(frame: &Frame, threshold: f64) -> Vec<f64> {
     let grid = Grid::new(frame);
     (0..frame.len())
         .into_par_iter()
@@ -443,44 +452,104 @@ pub(crate) fn clipped_volumes_cageable(frame: &Frame, threshold: f64) -> Vec<f64
         .collect()
 }
 
-/// True when bead `i` cannot be caged at `threshold` (see [`clipped_volumes_cageable`]): its
-/// nearest wall and its nearest neighbour are at least ρ* and 2ρ* away, with
-/// (4/3)πρ*³ = V_bead/threshold, ρ* widened by 10⁻⁹ so that the round-off of a cell volume
-/// (relative, ~10⁻¹⁵) cannot bring the cell below the ball.
+/// The radii R (in units of ρ*, (4/3)πρ*³ = V_bead/threshold) at which [`surely_uncaged`]
+/// bounds the part of a cell inside the ball B(R): ρ* itself (the ball of the issue's
+/// pre-filter: no neighbour within 2ρ*, no wall within ρ*) and 1.25 ρ* (≈ 0.95 d at 0.285,
+/// where a bead touching one neighbour still keeps 3.1 of the 1.84 mm³ it needs: room for a
+/// few more). On the clustered and the gas frame of docs/benchmarks.md (N = 5643, 2026-12-25,
+/// "The caging pre-filter's caps") the pass builds 5185 and 5378 of the 5643 cells with ρ*
+/// alone, 2719 and 774 with these two, and 2651 and 699 with nine radii up to 1.8 ρ*, whose
+/// longer neighbour scan costs what the fewer cells save.
+const CAP_RADII: [f64; 2] = [1.0, 1.25];
+
+/// The volume of the ball B(R) beyond a plane at distance `a` from its centre (the cap of
+/// height R − a; zero for a ≥ R).
+fn cap_volume(radius: f64, a: f64) -> f64 {
+    if a >= radius {
+        return 0.0;
+    }
+    let h = radius - a;
+    std::f64::consts::PI * h * h * (2.0 * radius + a) / 3.0
+}
+
+/// True when bead `i` cannot be caged at `threshold`: its cell is shown to be larger than
+/// V* = V_bead/threshold without building it. For any R the cell holds the ball B(R) less
+/// the part of it beyond each neighbour's bisector plane and beyond each wall: a neighbour at
+/// distance d cuts B(R) only when d < 2R, and then removes at most the cap beyond the plane at
+/// d/2; a wall at distance w the cap beyond w. So V_cell ≥ (4/3)πR³ − Σ caps (the caps may
+/// overlap: their sum removes at least their union), and the bead is not caged when that
+/// exceeds V* at some R of [`CAP_RADII`]. At R = ρ* with no neighbour within 2ρ* and no wall
+/// within ρ* this is the ball of the pre-filter ((4/3)πρ*³ = V*); a gas bead with a
+/// neighbour or two within 2ρ* (a collision) passes at a larger R.
+///
+/// The neighbours are visited by grid shells around the bead, and the test gives up once no
+/// R is left above V* (each neighbour only lowers the bounds): a bead in a cluster is let go
+/// after its few nearest neighbours. Widened against round-off: ρ* by 10⁻⁹, and the bound
+/// must exceed V* by 10⁻⁹ of it, far above the rounding of the bound and of a cell's volume
+/// (relative, ~10⁻¹⁵), so that a bead skipped is one whose computed cell would not be caged.
 fn surely_uncaged(frame: &Frame, grid: &Grid, i: usize, threshold: f64) -> bool {
     if threshold.is_nan() || threshold <= 0.0 {
         return false;
     }
-    let rho = frame.radius[i] * (1.0 / threshold).cbrt() * (1.0 + 1e-9);
+    let r = frame.radius[i];
+    let rho = r * (1.0 / threshold).cbrt() * (1.0 + 1e-9);
+    let v_star = crate::caging::sphere_volume(r) / threshold * (1.0 + 1e-9);
     let g = [frame.x[i], frame.y[i], frame.z[i]];
     let w = frame.walls;
-    let wall = (g[0] - w.x_lo)
-        .min(w.x_hi - g[0])
-        .min(g[1] - w.y_lo)
-        .min(w.y_hi - g[1])
-        .min(g[2] - w.z_lo)
-        .min(w.z_hi - g[2]);
-    if wall < rho {
+    let walls = [
+        g[0] - w.x_lo,
+        w.x_hi - g[0],
+        g[1] - w.y_lo,
+        w.y_hi - g[1],
+        g[2] - w.z_lo,
+        w.z_hi - g[2],
+    ];
+    let radii = CAP_RADII.map(|k| rho * k);
+    let mut bound = radii.map(|radius| {
+        crate::caging::sphere_volume(radius)
+            - walls.iter().map(|&a| cap_volume(radius, a)).sum::<f64>()
+    });
+    let room = |bound: &[f64]| bound.iter().any(|&b| b > v_star);
+    if !room(&bound) {
         return false;
     }
-    let reach = 2.0 * rho;
+    let reach = 2.0 * radii[radii.len() - 1];
     let c = grid.coord(g);
-    let range = |a: usize| {
-        let k = (reach / grid.h[a]).ceil() as usize;
-        c[a].saturating_sub(k)..=(c[a] + k).min(grid.n[a] - 1)
+    let k: [usize; 3] = std::array::from_fn(|a| (reach / grid.h[a]).ceil() as usize);
+    let range = |a: usize, s: usize| {
+        c[a].saturating_sub(s.min(k[a]))..=(c[a] + s.min(k[a])).min(grid.n[a] - 1)
     };
-    for ix in range(0) {
-        for iy in range(1) {
-            for iz in range(2) {
-                let gc = (ix * grid.n[1] + iy) * grid.n[2] + iz;
-                let run = grid.start[gc]..grid.start[gc + 1];
-                for (&j, q) in grid.beads[run.clone()].iter().zip(&grid.pos[run]) {
-                    if j as usize == i {
+    // A grid cell whose box is farther than the reach holds no neighbour to count.
+    let gap2 = |a: usize, kk: usize| grid.gap2(g, a, kk);
+    let reach2 = reach * reach;
+    for s in 0..=k.iter().copied().max().unwrap_or(0) {
+        for ix in range(0, s) {
+            let gx = gap2(0, ix);
+            for iy in range(1, s) {
+                let gy = gx + gap2(1, iy);
+                for iz in range(2, s) {
+                    let shell = ix
+                        .abs_diff(c[0])
+                        .max(iy.abs_diff(c[1]))
+                        .max(iz.abs_diff(c[2]));
+                    if shell != s || gy + gap2(2, iz) >= reach2 {
                         continue;
                     }
-                    let d = [q[0] - g[0], q[1] - g[1], q[2] - g[2]];
-                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach * reach {
-                        return false;
+                    let gc = (ix * grid.n[1] + iy) * grid.n[2] + iz;
+                    let run = grid.start[gc]..grid.start[gc + 1];
+                    for (&j, q) in grid.beads[run.clone()].iter().zip(&grid.pos[run]) {
+                        let d = [q[0] - g[0], q[1] - g[1], q[2] - g[2]];
+                        let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                        if j as usize == i || d2 >= reach2 {
+                            continue;
+                        }
+                        let half = 0.5 * d2.sqrt();
+                        for (b, &radius) in bound.iter_mut().zip(&radii) {
+                            *b -= cap_volume(radius, half);
+                        }
+                        if !room(&bound) {
+                            return false;
+                        }
                     }
                 }
             }
@@ -526,13 +595,7 @@ fn cell_volume(frame: &Frame, grid: &Grid, cell: &mut Cell, i: usize) -> f64 {
         // bead's cell index and of the distances, so that the candidates are exactly
         // those of the full scan.
         let reach = 4.0 * r2 * (1.0 + 1e-9);
-        let gap2 = |a: usize, k: usize| {
-            let slack = 1e-6 * grid.h[a];
-            let lo = grid.lo[a] + k as f64 * grid.h[a] - slack;
-            let hi = grid.lo[a] + (k + 1) as f64 * grid.h[a] + slack;
-            let gap = (lo - g[a]).max(g[a] - hi).max(0.0);
-            gap * gap
-        };
+        let gap2 = |a: usize, k: usize| grid.gap2(g, a, k);
         for ix in range(0) {
             let gx = gap2(0, ix);
             if gx > reach {
@@ -681,27 +744,42 @@ mod tests {
         (x, y, z, Walls::piston_law(0.0, [w; 3], 0.0, 15.0, 0.0))
     }
 
+    fn frame_of<'a>(
+        x: &'a [f64],
+        y: &'a [f64],
+        z: &'a [f64],
+        r: &'a [f64],
+        walls: Walls,
+    ) -> Frame<'a> {
+        Frame {
+            time: 0.0,
+            x,
+            y,
+            z,
+            radius: r,
+            walls,
+        }
+    }
+
     #[test]
-    fn the_prefilter_skips_exactly_the_beads_with_room_for_the_ball() {
-        // At Tcaged = 0.285, ρ* = 0.5 mm · 0.285^(-1/3) = 0.7598 mm: a lattice of spacing 1.6 mm
-        // (> 2ρ*) 0.8 mm from the walls (> ρ*) needs no cell; at spacing 1.5 mm (< 2ρ*) every
-        // bead needs one; 0.7 mm from the walls (< ρ*), the outer shell (6³ − 4³ = 152 beads)
-        // needs one and the 64 inside do not. The cells built are those of the full pass.
+    fn the_prefilter_skips_the_lattices_that_cannot_be_caged() {
+        // At Tcaged = 0.285, V* = V_bead/0.285 = 1.837 mm³ (beads of radius 0.5 mm) and
+        // ρ* = 0.7598 mm. Spacing 1.6 mm (> 2ρ*), 0.8 mm from the walls (> ρ*): every bead
+        // has room for the ball. Spacing 1.5 mm: the ball fails (neighbours at 1.5 mm < 2ρ*),
+        // the caps pass (cells of 3.375 mm³; at R = 1 mm the six nearest cut caps of
+        // 0.18 mm³ each from a ball of 4.19 mm³). 0.7 mm from the walls (< ρ*) the outer
+        // shell fails the ball and passes the caps. Spacing 1.2 mm, 0.6 mm from the walls:
+        // every cell a cube of 1.728 mm³ < V*, every bead caged: none skipped. The cells
+        // built are those of the full pass.
         for (s, margin, skipped) in [
             (1.6e-3, 0.8e-3, 216),
-            (1.5e-3, 0.8e-3, 0),
-            (1.6e-3, 0.7e-3, 64),
+            (1.5e-3, 0.8e-3, 216),
+            (1.6e-3, 0.7e-3, 216),
+            (1.2e-3, 0.6e-3, 0),
         ] {
             let (x, y, z, walls) = lattice(6, s, margin);
             let r = vec![0.5e-3; x.len()];
-            let f = Frame {
-                time: 0.0,
-                x: &x,
-                y: &y,
-                z: &z,
-                radius: &r,
-                walls,
-            };
+            let f = frame_of(&x, &y, &z, &r, walls);
             let v = clipped_volumes_cageable(&f, 0.285);
             assert_eq!(
                 v.iter().filter(|v| v.is_nan()).count(),
@@ -715,6 +793,52 @@ mod tests {
                     .all(|(a, b)| a.is_nan() || a.to_bits() == b.to_bits())
             );
         }
+    }
+
+    /// Bead by bead, on jittered lattices from touching to dilute and at several thresholds:
+    /// every bead the pre-filter skips has a cell larger than V_bead/threshold (so it is not
+    /// caged), and near the threshold it skips some but not all.
+    #[test]
+    fn every_bead_the_prefilter_skips_has_a_cell_above_the_threshold() {
+        // A small deterministic generator (xorshift), jitter ±0.3 mm per axis.
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut jitter = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 0.6e-3 - 0.3e-3
+        };
+        let (mut skipped_total, mut built_total) = (0usize, 0usize);
+        for k in 0..17 {
+            let spacing = 1.4e-3 + 0.05e-3 * k as f64;
+            let (mut x, mut y, mut z, walls) = lattice(7, spacing, 0.9e-3);
+            for v in x.iter_mut().chain(y.iter_mut()).chain(z.iter_mut()) {
+                *v += jitter();
+            }
+            let r = vec![0.5e-3; x.len()];
+            let f = frame_of(&x, &y, &z, &r, walls);
+            let full = clipped_volumes(&f);
+            for threshold in [0.1, 0.2, 0.285, 0.4] {
+                let v = clipped_volumes_cageable(&f, threshold);
+                let v_star = crate::caging::sphere_volume(0.5e-3) / threshold;
+                for (i, (a, b)) in v.iter().zip(&full).enumerate() {
+                    if a.is_nan() {
+                        skipped_total += 1;
+                        assert!(
+                            *b > v_star,
+                            "spacing {spacing}, threshold {threshold}, bead {i}: skipped with a cell of {b} <= {v_star}"
+                        );
+                    } else {
+                        built_total += 1;
+                        assert_eq!(a.to_bits(), b.to_bits());
+                    }
+                }
+            }
+        }
+        assert!(
+            skipped_total > 0 && built_total > 0,
+            "{skipped_total} / {built_total}"
+        );
     }
 
     #[test]
