@@ -22,7 +22,7 @@ on the runs of an explore or sweep folder whose records carry the dynamic observ
 
 Reads only committed records; no simulation.
 
-    python3 scripts/criteria-compare.py [--dt-pair DIR] [FOLDER ...]   (default: data/criteria/lhs)
+    python3 scripts/criteria-compare.py [--dt-pair DIR] [--recount DIR] [FOLDER ...]   (default: data/criteria/lhs)
 """
 import glob
 import json
@@ -49,10 +49,17 @@ def cluster(value, threshold, side):
     return value < threshold if side == "below" else value > threshold
 
 
-def load(folders):
+def load(folders, recount=None):
+    """The runs of the folders; with `recount`, a folder of reruns named
+    `<folder>-<index>.json` (data/criteria/recount), each in place of the run it reran."""
     runs = []
     for folder in folders:
         for path in sorted(glob.glob(os.path.join(folder, "points", "*.json"))):
+            if recount:
+                rerun = os.path.join(recount, f"{os.path.basename(os.path.normpath(folder))}-"
+                                     f"{os.path.basename(path)}")
+                if os.path.exists(rerun):
+                    path = rerun
             r = json.load(open(path))["record"]
             if "dynamics" not in r:
                 continue
@@ -135,15 +142,21 @@ def main():
         i = args.index("--dt-pair")
         pair_dir = args[i + 1]
         del args[i:i + 2]
+    recount = None
+    if "--recount" in args:
+        i = args.index("--recount")
+        recount = args[i + 1]
+        del args[i:i + 2]
     folders = args or ["data/criteria/lhs"]
-    runs = load(folders)
+    runs = load(folders, recount)
     if not runs:
         sys.exit(f"no run records with dynamic observables in {', '.join(folders)}")
     first = {}
     for r in runs:
         first.setdefault(r["key"], r)
     points = list(first.values())
-    print(f"{len(runs)} runs at {len(points)} points ({', '.join(folders)}); "
+    replaced = f"; {recount}'s reruns in place of the runs they reran" if recount else ""
+    print(f"{len(runs)} runs at {len(points)} points ({', '.join(folders)}{replaced}); "
           f"mean wall time {sum(r['wall'] for r in runs) / len(runs):.0f} s per run.\n")
 
     print("| criterion | rule | runs | cluster share | noise SD (source) | runs within 2 SD of the threshold | median \\|v − t\\|/SD |")
