@@ -39,12 +39,14 @@ pub(crate) fn voronoi_volumes_unchecked(frame: &Frame) -> Result<Vec<f64>, Analy
 
 /// The caged fraction φ (SPEC §2) of a frame at `threshold` (Tcaged), as
 /// [`crate::caging::caged_fraction`] of [`voronoi_volumes`] gives it, bit for bit, but with no
-/// cell for the beads that cannot be caged: a bead whose nearest wall is at least ρ* and whose
-/// nearest neighbour at least 2ρ* away, (4/3)πρ*³ = V_bead/threshold (ρ* ≈ 0.76 d at 0.285), has
-/// a cell holding that ball, so its local packing fraction is at most the threshold (the
-/// pre-filter of `clipped_cell`). Checks the frame first. The cells it builds are checked to be
-/// finite, positive and together no larger than the walls' volume (the full sum check of
-/// [`voronoi_volumes`] needs every cell; it runs when no bead was skipped).
+/// cell for the beads that cannot be caged: a bead whose cell is shown to hold more than
+/// V_bead/threshold by a lower bound of it (the ball B(R) less the caps that its neighbours'
+/// bisector planes and the walls cut off; at R = ρ*, (4/3)πρ*³ = V_bead/threshold, ρ* ≈ 0.76 d
+/// at 0.285, with no neighbour within 2ρ* and no wall within ρ*, the ball itself) has a local
+/// packing fraction of at most the threshold (the pre-filter of `clipped_cell`). Checks the
+/// frame first. The cells it builds are checked to be finite, positive and together no larger
+/// than the walls' volume (the full sum check of [`voronoi_volumes`] needs every cell; it runs
+/// when no bead was skipped).
 pub fn caged_fraction_prefiltered(frame: &Frame, threshold: f64) -> Result<f64, AnalysisError> {
     frame.validate()?;
     caged_fraction_prefiltered_unchecked(frame, threshold)
