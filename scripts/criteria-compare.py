@@ -219,7 +219,7 @@ def main():
         print(f"| {cid} | {len(pairs)} | {m:+.4f} | {sd:.4f} | {flips} of {len(pairs)} |")
 
     if pair_dir:
-        dt_pairs(runs, load([pair_dir]), noise, pair_dir)
+        dt_pairs(runs, load([pair_dir], recount), noise, pair_dir)
 
 
 def jump_table(points, noise):
