@@ -1,6 +1,6 @@
 //! The step: [`World::advance`] runs steps on the pool; each one swaps in the look-ahead
 //! positions, rebuilds the list when needed (`build.rs`), then runs the pair pass
-//! (`pair_pass.rs`) over equal shares of the pairs it tests and the bead pass
+//! (`pair_pass.rs`) over the threads' shares of the pairs it tests and the bead pass
 //! (`bead_pass.rs`) over its blocks, in parallel; the shares of both passes follow their
 //! measured times (`balance.rs`).
 
@@ -209,7 +209,7 @@ struct Pieces {
 /// Cuts the tested ranges `[s0, e0, s1, e1, …]` (the untested pairs between them; the last
 /// one, up to the pair count, is `pair_count − e_last`) into one share per thread, in pair
 /// order: thread t tests the tested pairs from fraction `cut[t]` to `cut[t + 1]` of their
-/// count (`cut` from [`Balance`](super::balance::Shares), 0 … 1).
+/// count (`cut`: the pair pass's [`Shares`](super::balance::Shares) cuts, 0 … 1).
 fn share_tested(checked: &[usize], cut: &[f64]) -> Pieces {
     let threads = cut.len().saturating_sub(1).max(1);
     let ranges: Vec<[usize; 2]> = checked.chunks(2).map(|c| [c[0], c[1]]).collect();
