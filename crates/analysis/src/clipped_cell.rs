@@ -455,18 +455,22 @@ pub fn clipped_volumes_cageable(frame: &Frame, threshold: f64) -> Vec<f64> {
 /// The radii R (in units of ρ*, (4/3)πρ*³ = V_bead/threshold) at which [`surely_uncaged`]
 /// bounds the part of a cell inside the ball B(R): ρ* itself (the ball of the issue's
 /// pre-filter: no neighbour within 2ρ*, no wall within ρ*) and 1.25 ρ* (≈ 0.95 d at 0.285,
-/// where a bead touching one neighbour still keeps 3.1 of the 1.84 mm³ it needs: room for a
-/// few more). On the clustered and the gas frame of docs/benchmarks.md (N = 5643, 2026-12-25,
+/// where a bead touching one neighbour keeps a bound of 3.1 mm³ against the 1.84 mm³ it must
+/// exceed at d = 1 mm: room for a few more caps). On the clustered and the gas frame of docs/benchmarks.md (N = 5643, 2026-12-25,
 /// "The caging pre-filter's caps") the pass builds 5185 and 5378 of the 5643 cells with ρ*
 /// alone, 2719 and 774 with these two, and 2651 and 699 with nine radii up to 1.8 ρ*, whose
 /// longer neighbour scan costs what the fewer cells save.
 const CAP_RADII: [f64; 2] = [1.0, 1.25];
 
-/// The volume of the ball B(R) beyond a plane at distance `a` from its centre (the cap of
-/// height R − a; zero for a ≥ R).
+/// The volume of the ball B(R) beyond a plane at signed distance `a` from its centre (the cap
+/// of height R − a; zero for a ≥ R, the whole ball for a ≤ −R: a centre beyond a wall, which a
+/// validated frame does not hold, leaves no room).
 fn cap_volume(radius: f64, a: f64) -> f64 {
     if a >= radius {
         return 0.0;
+    }
+    if a <= -radius {
+        return crate::caging::sphere_volume(radius);
     }
     let h = radius - a;
     std::f64::consts::PI * h * h * (2.0 * radius + a) / 3.0
@@ -839,6 +843,22 @@ mod tests {
             skipped_total > 0 && built_total > 0,
             "{skipped_total} / {built_total}"
         );
+    }
+
+    /// The cap of the ball beyond a plane: none beyond the ball, half at the centre, all of it
+    /// when the plane lies beyond the far side (Archimedes: a cap of height h has volume
+    /// πh²(3R − h)/3).
+    #[test]
+    fn cap_volume_goes_from_nothing_to_the_whole_ball() {
+        let ball = crate::caging::sphere_volume(2.0);
+        assert_eq!(cap_volume(2.0, 2.0), 0.0);
+        assert_eq!(cap_volume(2.0, 5.0), 0.0);
+        assert!((cap_volume(2.0, 0.0) - 0.5 * ball).abs() < 1e-12 * ball);
+        let h: f64 = 0.5;
+        let archimedes = std::f64::consts::PI * h * h * (3.0 * 2.0 - h) / 3.0;
+        assert!((cap_volume(2.0, 1.5) - archimedes).abs() < 1e-12 * ball);
+        assert_eq!(cap_volume(2.0, -2.0), ball);
+        assert_eq!(cap_volume(2.0, -7.0), ball);
     }
 
     #[test]
