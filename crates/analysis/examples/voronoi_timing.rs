@@ -26,6 +26,23 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The wall times (s) of `reps` runs of `work` on a pool of `threads` threads.
+fn times_on(threads: usize, reps: usize, work: impl Fn() + Sync) -> Vec<f64> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        (0..reps)
+            .map(|_| {
+                let t0 = Instant::now();
+                work();
+                t0.elapsed().as_secs_f64()
+            })
+            .collect()
+    })
+}
+
 /// The points of a voro++ input file (id x y z in mm) in metres, with 0.5 mm radii.
 fn read_points(path: &str) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let text = std::fs::read_to_string(path).unwrap();
@@ -74,26 +91,14 @@ fn time_file(path: &str) {
         .map(|(a, b)| ((a - b) / a).abs())
         .fold(0.0, f64::max);
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        for (name, which) in [("meshless", 0), ("clipped", 1)] {
-            let times: Vec<f64> = pool.install(|| {
-                (0..3)
-                    .map(|_| {
-                        let t0 = Instant::now();
-                        if which == 0 {
-                            std::hint::black_box(voronoi_volumes_meshless(&f).unwrap());
-                        } else {
-                            std::hint::black_box(voronoi_volumes(&f).unwrap());
-                        }
-                        t0.elapsed().as_secs_f64()
-                    })
-                    .collect()
-            });
-            println!("{name} threads {threads} {}", median(times));
-        }
+        let meshless = times_on(threads, 3, || {
+            std::hint::black_box(voronoi_volumes_meshless(&f).unwrap());
+        });
+        println!("meshless threads {threads} {}", median(meshless));
+        let clipped = times_on(threads, 3, || {
+            std::hint::black_box(voronoi_volumes(&f).unwrap());
+        });
+        println!("clipped threads {threads} {}", median(clipped));
     }
     println!("worst relative difference clipped vs meshless {worst:e}");
 }
@@ -108,28 +113,23 @@ fn time_caging(path: &str) {
     let every = caged_fraction(&f, &voronoi_volumes(&f).unwrap(), 0.285);
     let filtered = caged_fraction_prefiltered(&f, 0.285).unwrap();
     assert_eq!(every, filtered, "the pre-filter changed the caged fraction");
+    let fastest = |t: Vec<f64>| 1e3 * t.into_iter().fold(f64::INFINITY, f64::min);
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        for (name, which) in [("caging prefiltered", 0), ("caging every cell", 1)] {
-            let best = pool.install(|| {
-                (0..7)
-                    .map(|_| {
-                        let t0 = Instant::now();
-                        if which == 0 {
-                            std::hint::black_box(caged_fraction_prefiltered(&f, 0.285).unwrap());
-                        } else {
-                            let v = voronoi_volumes(&f).unwrap();
-                            std::hint::black_box(caged_fraction(&f, &v, 0.285));
-                        }
-                        t0.elapsed().as_secs_f64()
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            });
-            println!("{name} threads {threads} {:.1} ms", 1e3 * best);
-        }
+        let filtered = times_on(threads, 7, || {
+            std::hint::black_box(caged_fraction_prefiltered(&f, 0.285).unwrap());
+        });
+        println!(
+            "caging prefiltered threads {threads} {:.1} ms",
+            fastest(filtered)
+        );
+        let every = times_on(threads, 7, || {
+            let v = voronoi_volumes(&f).unwrap();
+            std::hint::black_box(caged_fraction(&f, &v, 0.285));
+        });
+        println!(
+            "caging every cell threads {threads} {:.1} ms",
+            fastest(every)
+        );
     }
     let built = granclust_analysis::clipped_cell::clipped_volumes_cageable(&f, 0.285)
         .iter()
