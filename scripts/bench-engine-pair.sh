@@ -12,7 +12,9 @@
 #      repository's build), each followed by both builds over the same 30 periods;
 #   c. one period from insertion at N = 1834 … 18000, two rounds, 1 and 2 threads;
 #   e. the caging criterion of one frame (the clustered state, and the gas after 1 period)
-#      against voro++ on the same points (`voronoi_timing --caging`, the repository's build);
+#      against voro++ on the same points (`voronoi_timing --caging`, the repository's build;
+#      voro++'s command line, and its computation alone by scripts/bench-voro.sh where
+#      Debian's voro++-dev is installed);
 #   d. one full run at (5643, 5 mm, π) on 2 threads by each build.
 # Needs liggghts, mpirun and voro++ (apt-get install -y liggghts openmpi-bin voro++). Run it on
 # an otherwise idle machine: the host's load is printed at the start and the end.
@@ -61,6 +63,10 @@ for f in cluster gas; do
     /usr/bin/time -f "e voro++ $f %e s wall %U s user" voro++ -c "%i %v" -20 20 -15 15 -15 15 "$WORK/frame_$f.txt" 2>&1
   done
 done
+# voro++'s computation alone (its library, peers/voro), where its headers are installed.
+if [ -f /usr/include/voro++/voro++.hh ]; then
+  "$ROOT/scripts/bench-voro.sh" "$WORK/frame_cluster.txt" "$WORK/frame_gas.txt" | sed "s/^/e /"
+fi
 echo "## d. full reference run, 2 threads"
 for b in new old; do
   B=$OLD; [ $b = new ] && B=$NEW
