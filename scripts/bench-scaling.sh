@@ -18,7 +18,7 @@ for b in "$@"; do echo "# build $("$b" --version)"; done
 for r in $(seq 1 "$ROUNDS"); do
   for t in 1 2; do
     for b in "$@"; do
-      echo "round $r t=$t $("$b" --version | cut -d' ' -f2) $("$b" bench --state "$STATE" --periods 1 --threads $t --json)"
+      echo "round $r t=$t $(basename "$b"):$("$b" --version | cut -d' ' -f2) $("$b" bench --state "$STATE" --periods 1 --threads $t --json)"
     done
   done
 done

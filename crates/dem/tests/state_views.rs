@@ -2,7 +2,7 @@
 //! Verlet skin: the engine writes x(t) and v(t) into their public arrays only at the
 //! end of each `advance`, and a list rebuild changes which pairs are scanned, never
 //! which ones touch; nor on where the load balance cuts the threads' shares
-//! (`world/balance.rs`).
+//! (`world/balance.rs`); nor on which thread runs a share (`keep_warm` in `world/step.rs`).
 
 use granclust_dem::{SimConfig, World};
 
@@ -232,4 +232,21 @@ fn balanced_shares_change_no_bit() {
         one.pairs.iter().chain(&one.beads).all(|t| *t == 0.0),
         "{one:?}"
     );
+}
+
+/// Two threads (on a machine with two cores or more the second one stays in `keep_warm`,
+/// taking the shares as they appear) against one, over many `advance` calls of a few steps
+/// (each starts and ends the spinner) and list builds: the same state bit for bit.
+#[test]
+fn a_thread_kept_warm_changes_no_bit() {
+    let mut two = world_on(0.4, 2);
+    let mut one = world_on(0.4, 1);
+    for _ in 0..60 {
+        two.advance(25).expect("stable");
+        one.advance(25).expect("stable");
+    }
+    assert!(one.contact_count() > 0, "the test needs contacts");
+    assert!(two.rebuild_count() > 1, "the test needs list builds");
+    assert_eq!(snapshot(&two), snapshot(&one));
+    assert_eq!(two.contacts_opened(), one.contacts_opened());
 }

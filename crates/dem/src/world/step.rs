@@ -4,6 +4,7 @@
 //! (`bead_pass.rs`) over its blocks, in parallel; the shares of both passes follow their
 //! measured times (`balance.rs`).
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -45,10 +46,12 @@ impl World {
     pub fn advance(&mut self, steps: u64) -> Result<(), StepError> {
         let pool = std::sync::Arc::clone(&self.pool);
         let out = pool.install(|| {
-            for s in 0..steps {
-                self.step_inner(s + 1 == steps)?;
-            }
-            Ok(())
+            keep_warm(|| {
+                for s in 0..steps {
+                    self.step_inner(s + 1 == steps)?;
+                }
+                Ok(())
+            })
         });
         self.publish();
         out
@@ -190,6 +193,62 @@ impl World {
     }
 }
 
+/// The looks for work (about 0.1 µs each) that a thread kept warm makes without a system
+/// call before it yields the core at each further look: about 25 µs, longer than the gaps
+/// between a step's passes, shorter than a list build's serial stretches.
+const SPINS_BEFORE_YIELD: u32 = 256;
+
+/// Runs `work` on this thread while every other thread of the pool stays awake, taking the
+/// pool's jobs as soon as they appear: each of them runs a job that loops on
+/// [`rayon::yield_now`] (which runs any pending job, such as a pass's share, or returns at
+/// once) until `work` is done. Left to itself, an idle rayon thread asks the kernel to yield
+/// (a system call) between looks for work and falls asleep after about 32 of them, so that a
+/// pass's share waited for its thread's next look, and every list build, whose serial
+/// stretches (the counting sort, the prefix sums, the scatter) outlast those looks, put the
+/// other threads to sleep, to be woken by a system call at its next parallel part: 550 to
+/// 2366 context switches in one clustered period on 2 threads (`perf stat -e
+/// context-switches`), 189 kept warm. A thread kept warm looks without a system call for
+/// [`SPINS_BEFORE_YIELD`] looks, then yields the core at each look (as rayon's idle loop
+/// does) but never sleeps. Which thread runs which share changes no result. Only with no more
+/// threads than the machine's cores: a thread that spins on a shared core would take it
+/// from one that works.
+fn keep_warm<R: Send>(work: impl FnOnce() -> R + Send) -> R {
+    let others = rayon::current_num_threads().saturating_sub(1);
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    if others == 0 || others >= cores {
+        return work();
+    }
+    let done = AtomicBool::new(false);
+    let owner = rayon::current_thread_index();
+    rayon::scope(|s| {
+        for _ in 0..others {
+            s.spawn(|_| {
+                // The owner takes back a spinner that no other thread took while it waits
+                // at a join inside `work`: it must not spin for itself.
+                if rayon::current_thread_index() == owner {
+                    return;
+                }
+                let mut idle = 0u32;
+                while !done.load(Ordering::Acquire) {
+                    if rayon::yield_now() == Some(rayon::Yield::Executed) {
+                        idle = 0;
+                    } else if idle < SPINS_BEFORE_YIELD {
+                        idle += 1;
+                        std::hint::spin_loop();
+                    } else {
+                        // A long serial stretch: let the kernel run another thread, if
+                        // any wants the core, but do not sleep.
+                        std::thread::yield_now();
+                    }
+                }
+            });
+        }
+        let out = work();
+        done.store(true, Ordering::Release);
+        out
+    })
+}
+
 /// Seconds from `fork` (the start of a parallel pass) to now; 0 without a clock. A share
 /// is timed from the fork, not from its own start: what the balance should even out is
 /// when the shares end, and the share that a worker thread takes from the pool starts
@@ -251,6 +310,32 @@ fn share_tested(checked: &[usize], cut: &[f64]) -> Pieces {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `keep_warm` returns what its work returns and ends its spinners, also when the work
+    /// forks inside (the owner may take back a spinner while it waits at a join), on pools of
+    /// one, two and more threads than cores.
+    #[test]
+    fn keep_warm_runs_nested_work_and_ends() {
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        for threads in [1, 2, cores + 1] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            for round in 0..200u64 {
+                let sum = pool.install(|| {
+                    keep_warm(|| {
+                        let (a, b) = rayon::join(
+                            || (0..1000u64).into_par_iter().sum::<u64>(),
+                            || (0..round).sum::<u64>(),
+                        );
+                        a + b
+                    })
+                });
+                assert_eq!(sum, 499_500 + round * round.saturating_sub(1) / 2);
+            }
+        }
+    }
 
     /// Every tested pair goes to exactly one thread, in order, with the counts the cuts
     /// give; the untested pairs to none.
