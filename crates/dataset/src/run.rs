@@ -207,26 +207,37 @@ impl Window {
             RunError::Failed(format!("frame at t = {} s: {e}", world.time()))
         };
         let analysed = (period - self.first) as usize;
-        self.criteria
-            .add_frame_with_caged(analysed, phase, frame, caged)
-            .map_err(failed)?;
-        let (spin_x, spin_y, spin_z) = world.spin();
-        let opened = world.contacts_opened();
-        self.dynamics
-            .add_frame(
-                analysed,
-                phase,
-                frame,
-                &Motion {
-                    v: [world.vx(), world.vy(), world.vz()],
-                    spin: Some([spin_x, spin_y, spin_z]),
-                    contacts_opened: Some(&opened),
-                    ids: None,
+        // The static criteria on one thread, the dynamic observables and the frame's
+        // energy and overlap on another: independent accumulators, each fed in frame order
+        // as before (so the same bits), in half the wall time of the two one after the
+        // other, while the engine's threads wait for the next frame.
+        let Window {
+            criteria, dynamics, ..
+        } = self;
+        let (static_part, dynamic_part) = world.install(|| {
+            rayon::join(
+                || criteria.add_frame_with_caged(analysed, phase, frame, caged),
+                || {
+                    let (spin_x, spin_y, spin_z) = world.spin();
+                    let opened = world.contacts_opened();
+                    dynamics.add_frame(
+                        analysed,
+                        phase,
+                        frame,
+                        &Motion {
+                            v: [world.vx(), world.vy(), world.vz()],
+                            spin: Some([spin_x, spin_y, spin_z]),
+                            contacts_opened: Some(&opened),
+                            ids: None,
+                        },
+                    )?;
+                    Ok((world.kinetic_energy(), world.max_overlap()))
                 },
             )
-            .map_err(failed)?;
+        });
+        static_part.map_err(failed)?;
+        let (kinetic_energy, max_overlap) = dynamic_part.map_err(failed)?;
         let frames = self.criteria.config().phases;
-        let (kinetic_energy, max_overlap) = (world.kinetic_energy(), world.max_overlap());
         if phase == 0 || self.stats.is_empty() {
             self.stats.push(PeriodStats {
                 time: world.time(),
