@@ -209,8 +209,8 @@ impl Window {
         let analysed = (period - self.first) as usize;
         // The static criteria on one thread, the dynamic observables and the frame's
         // energy and overlap on another: independent accumulators, each fed in frame order
-        // as before (so the same bits), in half the wall time of the two one after the
-        // other, while the engine's threads wait for the next frame.
+        // as before (so the same bits), in the wall time of the longer one instead of both
+        // one after the other, while the engine's threads wait for the next frame.
         let Window {
             criteria, dynamics, ..
         } = self;

@@ -213,9 +213,14 @@ const SPINS_BEFORE_YIELD: u32 = 256;
 /// threads than the machine's cores: a thread that spins on a shared core would take it
 /// from one that works.
 fn keep_warm<R: Send>(work: impl FnOnce() -> R + Send) -> R {
+    // The machine's cores, read once: `available_parallelism` reads the affinity mask and
+    // the cgroup's quota files, 33 µs a call here, which a loop of `step` would pay per step.
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
     let others = rayon::current_num_threads().saturating_sub(1);
-    let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    if others == 0 || others >= cores {
+    if others == 0
+        || others
+            >= *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, usize::from))
+    {
         return work();
     }
     let done = AtomicBool::new(false);
